@@ -1,0 +1,1 @@
+"""Backends that implement mazebot.robot.Robot: mock, sim (pymunk) and ev3 (python-ev3dev2)."""

@@ -1,0 +1,26 @@
+"""The simulator backend: a pymunk world built from a maze and a robot profile.
+
+Motor and ultrasonic models come from the profile (and its presets); a referee judges
+escapes, collisions, stuck robots and loops. The model is described in docs/simulator.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from backends.sim.backend import PHYSICS_DT, SimRobot
+from backends.sim.referee import Referee, Rules
+from mazebot.maze import load_maze
+from mazebot.robot import BackendOptions
+
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_MAZE = PROJECT_ROOT / "mazes" / "paper.yaml"
+
+
+def SimBackend(options: BackendOptions) -> SimRobot:
+    """The backend entry point: the maze file of the options, else mazes/paper.yaml."""
+    maze = load_maze(options.maze or DEFAULT_MAZE)
+    return SimRobot(options.profile, maze, seed=options.seed, preset=options.preset)
+
+
+__all__ = ["DEFAULT_MAZE", "PHYSICS_DT", "Referee", "Rules", "SimBackend", "SimRobot"]

@@ -1,0 +1,135 @@
+"""SimRobot: the pymunk simulator behind the `mazebot.robot.Robot` interface.
+
+Physics runs in fixed steps (`physics_dt`, 1/200 s by default) whatever the runner's tick;
+`advance(until_s)` runs whole steps until the clock reaches `until_s`. The sensors update
+every `ultrasonic_model.update_period_s` and the referee samples every
+`Rules.sample_period_s`, both counted in steps, so a run depends only on the seed and on the
+commands at each step, never on how time was chunked.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from backends.sim.body import RobotBody
+from backends.sim.motors import Drive
+from backends.sim.referee import Referee, Rules
+from backends.sim.ultrasonic import Ultrasonic
+from backends.sim.world import build_space
+from mazebot.errors import MazebotError, unknown
+from mazebot.maze import Maze
+from mazebot.profile import RobotProfile
+from mazebot.robot import Verdict
+
+PHYSICS_DT = 1.0 / 200.0
+
+
+def _every(period_s: float, dt: float) -> int:
+    """A period as a whole number of physics steps (at least one)."""
+    return max(1, round(period_s / dt))
+
+
+class SimRobot:
+    """A simulated EV3 robot in a maze; deterministic for a given seed."""
+
+    def __init__(
+        self,
+        profile: RobotProfile,
+        maze: Maze,
+        seed: int = 0,
+        preset: str | None = None,
+        physics_dt: float = PHYSICS_DT,
+        rules: Rules | None = None,
+    ) -> None:
+        self.profile = profile = profile.with_preset(preset)
+        self.maze = maze
+        self.seed = seed
+        self.sensor_names = profile.sensor_names
+        self.dt = physics_dt
+        rng = random.Random(seed)  # the run's one generator; each model gets its own stream
+        self.space = build_space(maze)
+        start = maze.start
+        self.body = RobotBody(self.space, profile, start.x_cm, start.y_cm, start.heading_deg)
+        self.drive = Drive(
+            profile.motor_model,
+            profile.max_wheel_speed_deg_s,
+            physics_dt,
+            random.Random(rng.getrandbits(64)),
+        )
+        self.sensors = {
+            name: Ultrasonic(
+                mount, profile.ultrasonic_model, self.space, random.Random(rng.getrandbits(64))
+            )
+            for name, mount in profile.sensors.items()
+        }
+        self.referee = Referee(maze, self.body.pose(), rules)
+        self._sense_every = _every(profile.ultrasonic_model.update_period_s, physics_dt)
+        self._judge_every = _every(self.referee.rules.sample_period_s, physics_dt)
+        self.steps = 0
+        self._sense()
+        self._judge()
+
+    # -- the Robot interface
+
+    def distance_cm(self, sensor: str) -> float:
+        found = self.sensors.get(sensor)
+        if found is None:
+            raise MazebotError(unknown("sensor", sensor, self.sensor_names))
+        return found.reading
+
+    def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
+        if not (math.isfinite(left_deg_s) and math.isfinite(right_deg_s)):
+            raise MazebotError(f"wheel speeds must be numbers, got {left_deg_s}, {right_deg_s}")
+        self.drive.command(left_deg_s, right_deg_s)
+
+    def wheel_positions(self) -> tuple[float, float]:
+        left, right = self.drive.tachos()
+        return float(left), float(right)
+
+    def stop(self) -> None:
+        self.drive.command(0.0, 0.0)
+
+    def now(self) -> float:
+        return round(self.steps * self.dt, 9)
+
+    def advance(self, until_s: float) -> None:
+        target = math.ceil(until_s / self.dt - 1e-9)
+        drive_step = self.drive.step
+        body_drive = self.body.drive
+        space_step = self.space.step
+        dt = self.dt
+        steps = self.steps
+        while steps < target:
+            body_drive(*drive_step())
+            space_step(dt)
+            steps += 1
+            if steps % self._sense_every == 0 or steps % self._judge_every == 0:
+                self.steps = steps
+                if steps % self._sense_every == 0:
+                    self._sense()
+                if steps % self._judge_every == 0:
+                    self._judge()
+        self.steps = steps
+
+    def verdict(self) -> Verdict | None:
+        return self.referee.verdict
+
+    def pose(self) -> tuple[float, float, float]:
+        return self.body.pose()
+
+    def close(self) -> None:
+        self.drive.command(0.0, 0.0)
+
+    # -- inside
+
+    def _sense(self) -> None:
+        x, y = self.body.body.position
+        angle = self.body.body.angle
+        for sensor in self.sensors.values():
+            sensor.measure(x, y, angle)
+
+    def _judge(self) -> None:
+        if self.referee.verdict is None:
+            force = self.body.contact_force(self.dt)
+            self.referee.observe(self.now(), self.body.pose(), force)

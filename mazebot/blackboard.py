@@ -1,0 +1,48 @@
+"""A blackboard for one run, on py_trees' blackboard but in a namespace of its own.
+
+py_trees keeps one global blackboard per process. Each run gets a fresh namespace and
+removes every entry it made when it closes, so nothing leaks from one run to the next.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import py_trees
+
+_run_numbers = itertools.count(1)
+
+
+class RunBlackboard:
+    """The entries one run may read and write, by name."""
+
+    def __init__(self, keys: Iterable[str], initial: Mapping[str, Any] | None = None) -> None:
+        self.namespace = f"/mazebot/run{next(_run_numbers)}"
+        self.client = py_trees.blackboard.Client(name=self.namespace, namespace=self.namespace)
+        self.keys = tuple(sorted(set(keys)))
+        for key in self.keys:
+            self.client.register_key(key, access=py_trees.common.Access.WRITE)
+        for key, value in (initial or {}).items():
+            self.client.set(key, value)
+
+    def get(self, key: str) -> Any:
+        return self.client.get(key)
+
+    def set(self, key: str, value: Any) -> None:
+        self.client.set(key, value, overwrite=True)
+
+    def exists(self, key: str) -> bool:
+        return self.client.exists(key)
+
+    def snapshot(self) -> dict[str, Any]:
+        """Every entry that has a value, for the trace."""
+        return {k: self.client.get(k) for k in self.keys if self.client.exists(k)}
+
+    def close(self) -> None:
+        """Forget this run's entries and the client, leaving the global blackboard as found."""
+        self.client.unregister(clear=True)
+        prefix = self.namespace + "/"
+        for key in [k for k in py_trees.blackboard.Blackboard.storage if k.startswith(prefix)]:
+            del py_trees.blackboard.Blackboard.storage[key]

@@ -1,0 +1,203 @@
+"""The `mazebot` command: run, validate, nodes, export."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from mazebot.errors import MazebotError
+from mazebot.outcome import Outcome
+
+EXIT_BAD_INPUT = 2
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.command(args))
+    except MazebotError as error:
+        for problem in error.problems:
+            print(f"mazebot: error: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+
+
+def _parser() -> argparse.ArgumentParser:
+    from mazebot import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="mazebot",
+        description="Run a maze-escape robot from behaviour trees written in YAML.",
+    )
+    parser.add_argument("--version", action="version", version=f"mazebot {__version__}")
+    sub = parser.add_subparsers(required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run a tree on a backend and print the outcome")
+    run.add_argument("tree", help="tree file, e.g. trees/hill_climb.yaml")
+    _add_run_options(run)
+    run.add_argument("--trace", metavar="FILE", help="write one JSON line a tick to FILE")
+    run.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
+    run.set_defaults(command=_run)
+
+    validate = sub.add_parser("validate", help="check tree, maze and robot files without running")
+    validate.add_argument("files", nargs="+", metavar="FILE")
+    validate.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="robot whose sensors trees may name (default: robots/ev3_paper.yaml)",
+    )
+    validate.set_defaults(command=_validate)
+
+    nodes = sub.add_parser("nodes", help="list the registered node types and their ports")
+    nodes.add_argument("--json", action="store_true", help="machine-readable output")
+    nodes.set_defaults(command=_nodes)
+
+    export = sub.add_parser("export", help="draw a tree: ascii, dot, svg, png, mermaid, btcpp-xml")
+    export.add_argument("tree")
+    export.add_argument("--format", "-f", default="ascii", choices=EXPORT_FORMATS)
+    export.add_argument("--output", "-o", metavar="FILE", help="write to FILE instead of stdout")
+    export.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    export.set_defaults(command=_export)
+    return parser
+
+
+EXPORT_FORMATS = ("ascii", "dot", "svg", "png", "mermaid", "btcpp-xml")
+
+
+def _add_run_options(parser: argparse.ArgumentParser) -> None:
+    from mazebot.project import DEFAULT_ROBOT
+
+    parser.add_argument("--backend", default="sim", help="mock, sim or ev3 (default: sim)")
+    parser.add_argument(
+        "--maze", metavar="FILE", help="maze file for the sim (default: mazes/paper.yaml)"
+    )
+    parser.add_argument("--robot", metavar="FILE", default=str(DEFAULT_ROBOT), help="robot profile")
+    parser.add_argument("--scenario", metavar="FILE", help="script of sensor readings for the mock")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the simulation")
+    parser.add_argument("--preset", help="named model settings from the robot profile, e.g. paper")
+    parser.add_argument("--address", help="host of the EV3 reached over RPyC")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter of the tree file",
+    )
+    parser.add_argument("--tick-s", type=_positive, default=0.05, help="tick period in seconds")
+    parser.add_argument(
+        "--time-limit-s",
+        type=_positive,
+        default=300.0,
+        help="end the run after this much backend time",
+    )
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number greater than 0, got {text!r}")
+    return value
+
+
+def _settings(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from mazebot.compiler import parse_overrides
+    from mazebot.session import RunSettings
+
+    return RunSettings(
+        tree=args.tree,
+        backend=args.backend,
+        maze=args.maze,
+        robot=args.robot,
+        scenario=args.scenario,
+        seed=args.seed,
+        preset=args.preset,
+        address=args.address,
+        overrides=parse_overrides(args.set),
+        tick_s=args.tick_s,
+        time_limit_s=args.time_limit_s,
+        trace=getattr(args, "trace", None),
+    )
+
+
+def _run(args: argparse.Namespace) -> int:
+    from mazebot.session import run
+
+    outcome = run(_settings(args))
+    if args.json:
+        print(outcome.to_json())
+    else:
+        _print_outcome(outcome)
+    return outcome.exit_code
+
+
+def _print_outcome(outcome: Outcome) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="mazebot run", show_header=False)
+    table.add_column(style="bold")
+    table.add_column()
+    for key, value in outcome.as_dict().items():
+        if value not in (None, {}):
+            table.add_row(key, str(value))
+    Console().print(table)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from mazebot.profile import load_profile
+    from mazebot.project import DEFAULT_ROBOT
+    from mazebot.validate import validate_file
+
+    sensors = load_profile(args.robot or DEFAULT_ROBOT).sensor_names
+    failed = False
+    for file in args.files:
+        try:
+            kind = validate_file(Path(file), sensors)
+        except MazebotError as error:
+            failed = True
+            for problem in error.problems:
+                print(f"mazebot: error: {problem}", file=sys.stderr)
+        else:
+            print(f"{file}: ok ({kind})")
+    return EXIT_BAD_INPUT if failed else 0
+
+
+def _nodes(args: argparse.Namespace) -> int:
+    from mazebot.docs import nodes_json, nodes_table
+    from mazebot.registry import default_registry
+
+    registry = default_registry()
+    if args.json:
+        print(json.dumps(nodes_json(registry), indent=2))
+    else:
+        print(nodes_table(registry))
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    from mazebot.compiler import compile_tree, parse_overrides
+    from mazebot.export import export
+
+    tree = compile_tree(args.tree, parse_overrides(args.set))
+    data = export(tree, args.format)
+    if args.output:
+        out = Path(args.output)
+        try:
+            out.write_bytes(data) if isinstance(data, bytes) else out.write_text(
+                data, encoding="utf-8"
+            )
+        except OSError as exc:
+            raise MazebotError(f"{out}: cannot write: {exc.strerror}") from None
+    elif isinstance(data, bytes):
+        sys.stdout.buffer.write(data)
+    else:
+        sys.stdout.write(data)
+    return 0

@@ -1,0 +1,306 @@
+"""Compiling a tree file into py_trees objects, once, before anything runs.
+
+Parameters are substituted and every port is checked against its declaration; SubTrees
+are expanded in place with their blackboard entries remapped, so ticking the result costs
+what a hand-built py_trees tree costs. The blackboard is checked too: every entry a node
+reads must be written by a node before it (in tick order) or be given in the file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from py_trees.behaviour import Behaviour
+
+from mazebot.errors import Mark, MazebotError, Problems, unknown
+from mazebot.node import BlackboardKey
+from mazebot.ports import Port
+from mazebot.registry import SUBTREE, Registry, default_registry
+from mazebot.source import load_text
+from mazebot.treefile import KeyRef, Node, ParamRef, TreeFile, read_tree_file
+
+
+@dataclass
+class CompiledTree:
+    """A tree ready to tick: its py_trees root and what the run needs to know of it."""
+
+    root: Behaviour
+    source: TreeFile
+    params: dict[str, Any]
+    keys: set[str]
+    paths: dict[int, str] = field(default_factory=dict)  # id(behaviour) -> path in the tree
+    values: dict[int, dict[str, Any]] = field(default_factory=dict)  # id(Node) -> checked ports
+    node_types: dict[str, Any] = field(default_factory=dict)  # the registry's types, by name
+
+
+def parse_overrides(assignments: Iterable[str]) -> dict[str, Any]:
+    """`NAME=VALUE` strings (from --set) to values, read as YAML scalars."""
+    overrides: dict[str, Any] = {}
+    for text in assignments:
+        name, sep, raw = text.partition("=")
+        if not sep or not name.strip():
+            raise MazebotError(f"--set {text}: expected NAME=VALUE, e.g. --set stop_cm=12")
+        value = load_text(raw, f"--set {name}") if raw.strip() else ""
+        if isinstance(value, (dict, list)):
+            raise MazebotError(f"--set {text}: a parameter takes a number, string or boolean")
+        overrides[name.strip()] = value
+    return overrides
+
+
+def compile_tree(
+    path: str | Path,
+    overrides: Mapping[str, Any] | None = None,
+    sensors: Iterable[str] | None = None,
+    registry: Registry | None = None,
+) -> CompiledTree:
+    """Load, check and compile a tree file; any mistake rejects the file as a whole."""
+    registry = registry or default_registry()
+    problems = Problems()
+    try:
+        source = read_tree_file(path, registry, problems)
+        return _Compiler(source, registry, dict(overrides or {}), sensors, problems).compile()
+    except RecursionError:  # nodes, or subtrees calling subtrees, ~1000 deep
+        raise MazebotError.at(Mark(str(path), 1, 1), "the tree is nested too deeply") from None
+
+
+class _Scope:
+    """How a (sub)tree instance's blackboard names map onto the run's entries."""
+
+    def __init__(self, names: dict[str, Any], parent: _Scope | None, prefix: str) -> None:
+        self.names = names  # local name -> KeyRef(global key) or a literal value
+        self.parent = parent
+        self.prefix = prefix  # private entries of a subtree instance; "" = share with parent
+
+    def resolve(self, key: str) -> Any:
+        if key in self.names:
+            return self.names[key]
+        if self.parent is not None and not self.prefix:
+            return self.parent.resolve(key)
+        return KeyRef(f"{self.prefix}{key}")
+
+
+class _Compiler:
+    def __init__(
+        self,
+        source: TreeFile,
+        registry: Registry,
+        overrides: dict[str, Any],
+        sensors: Iterable[str] | None,
+        problems: Problems,
+    ) -> None:
+        self.source = source
+        self.registry = registry
+        self.overrides = overrides
+        self.sensors = tuple(sensors) if sensors is not None else None
+        self.problems = problems
+        self.resolved: dict[int, dict[str, Any]] = {}
+        self.written: dict[str, Port | None] = {}
+        self.paths: dict[int, str] = {}
+        self.instances = 0
+
+    def compile(self) -> CompiledTree:
+        for name in self.overrides:
+            if name not in self.source.params:
+                self.problems.add(None, "--set: " + unknown("parameter", name, self.source.params))
+        for tree in self.source.trees.values():
+            self._resolve_all(tree)
+        for key in self.source.blackboard:
+            self.written[key] = None
+        self.construct = not self.problems  # with mistakes, only check the instances
+        main = self.source.main
+        root = None
+        if main in self.source.trees:
+            root = self._build(self.source.trees[main], _Scope({}, None, ""), [main], main)
+        self.problems.raise_if_any()
+        assert root is not None
+        params = {name: self.overrides.get(name, p.value) for name, p in self.source.params.items()}
+        return CompiledTree(
+            root,
+            self.source,
+            params,
+            set(self.written),
+            self.paths,
+            self.resolved,
+            self.registry.node_types,
+        )
+
+    # -- ports: parameters substituted, values checked, once per node as written --
+
+    def _resolve_all(self, node: Node) -> None:
+        self.resolved[id(node)] = self._resolve(node)
+        for child in node.children:
+            self._resolve_all(child)
+
+    def _resolve(self, node: Node) -> dict[str, Any]:
+        node_type = self.registry.get(node.type)
+        assert node_type is not None
+        values: dict[str, Any] = {}
+        for key, raw in node.ports.items():
+            mark = node.value_marks[key]
+            port = node_type.port(key)
+            if raw is None and port is not None:  # no port value; the reader reported it
+                continue
+            if node.type == SUBTREE and port is None:
+                values[key] = (
+                    self._param(raw, mark, node.path) if isinstance(raw, ParamRef) else raw
+                )
+                continue
+            if port is None:
+                names = [p.name for p in node_type.ports]
+                self.problems.add(
+                    node.port_marks[key], unknown(f"port of {node.type}", key, names), node.path
+                )
+                continue
+            values[key] = self._port_value(port, raw, mark, node.path)
+        for port in node_type.ports:
+            if port.name not in node.ports:
+                if port.required or port.direction == "out":
+                    self.problems.add(
+                        node.mark, f"{node.type} needs port '{port.name}' ({port.doc})", node.path
+                    )
+                else:
+                    values[port.name] = port.default
+        if node.type == SUBTREE:
+            for key in ("id", "_autoremap"):
+                if isinstance(values.get(key), KeyRef):
+                    self.problems.add(
+                        node.value_marks[key],
+                        f"port '{key}' of SubTree is read when the file loads; it takes a value "
+                        "or a $parameter, not a blackboard entry",
+                        node.path,
+                    )
+            tree_id = values.get("id")
+            if isinstance(tree_id, str) and tree_id not in self.source.trees:
+                self.problems.add(
+                    node.value_marks["id"], unknown("tree", tree_id, self.source.trees), node.path
+                )
+        return values
+
+    def _port_value(self, port: Port, raw: Any, mark: Mark, path: str) -> Any:
+        if port.direction == "out":
+            if not isinstance(raw, KeyRef):
+                self.problems.add(
+                    mark,
+                    f"output port '{port.name}' must name a blackboard entry, e.g. {{{port.name}}}",
+                    path,
+                )
+            return raw
+        if isinstance(raw, KeyRef):
+            return raw
+        value = self._param(raw, mark, path) if isinstance(raw, ParamRef) else raw
+        return self._check(port, value, mark, path, raw)
+
+    def _param(self, ref: ParamRef, mark: Mark, path: str) -> Any:
+        param = self.source.params.get(ref.name)
+        if param is None:
+            self.problems.add(mark, unknown("parameter", ref.name, self.source.params), path)
+            return None
+        value = self.overrides.get(ref.name, param.value)
+        if ref.negate:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                self.problems.add(
+                    mark, f"-${ref.name} needs a number, but {ref.name} is {value!r}", path
+                )
+                return None
+            return -value
+        return value
+
+    def _check(self, port: Port, value: Any, mark: Mark, path: str, raw: Any) -> Any:
+        if value is None:
+            return None
+        origin = ""
+        if isinstance(raw, ParamRef):
+            origin = " (from --set)" if raw.name in self.overrides else f" (from ${raw.name})"
+        try:
+            value = port.check(value)
+        except ValueError as exc:
+            self.problems.add(mark, f"port '{port.name}': {exc}{origin}", path)
+            return None
+        if port.sensor and self.sensors is not None and value not in self.sensors:
+            self.problems.add(
+                mark, f"port '{port.name}': " + unknown("sensor", value, self.sensors), path
+            )
+        return value
+
+    # -- instances: subtrees expanded, blackboard remapped and checked, py_trees built --
+
+    def _build(
+        self, node: Node, scope: _Scope, stack: list[str], tree: str = ""
+    ) -> Behaviour | None:
+        """The py_trees object of one node instance; a tree's root is named after the tree.
+
+        None when the instance has a mistake, or when only checking."""
+        values = dict(self.resolved[id(node)])
+        node_type = self.registry.get(node.type)
+        assert node_type is not None
+        if node.type == SUBTREE:
+            return self._subtree(node, values, scope, stack)
+        for port in node_type.ports:
+            value = values.get(port.name)
+            if isinstance(value, KeyRef):
+                values[port.name] = self._key(port, value, scope, node, port.direction == "out")
+        for port in node_type.ports:  # a node's outputs count as written after its inputs
+            if port.direction == "out" and isinstance(values.get(port.name), BlackboardKey):
+                self.written.setdefault(str(values[port.name]), port)
+        children = [self._build(child, scope, stack) for child in node.children]
+        if not self.construct or any(child is None for child in children):
+            return None
+        name = node.name or tree or node.type
+        behaviour = node_type.build(name, values, [c for c in children if c is not None])
+        self.paths[id(behaviour)] = node.path
+        return behaviour
+
+    def _key(self, port: Port, ref: KeyRef, scope: _Scope, node: Node, output: bool) -> Any:
+        target = scope.resolve(ref.key)
+        mark = node.value_marks.get(port.name, node.mark)
+        if not isinstance(target, KeyRef):  # a subtree port bound to a literal
+            if output:
+                self.problems.add(
+                    mark, f"output port '{port.name}' is bound to a constant", node.path
+                )
+            return self._check(port, target, mark, node.path, None)
+        if not output:
+            writer = self.written.get(target.key, "unwritten")
+            if writer == "unwritten":
+                self.problems.add(
+                    mark,
+                    f"blackboard entry '{ref.key}' is read before any node writes it "
+                    "(write it earlier in the tree, or give it under 'blackboard')",
+                    node.path,
+                )
+            elif (
+                isinstance(writer, Port)
+                and writer.type_name != port.type_name
+                and not (writer.type is int and port.type is float)
+            ):
+                self.problems.add(
+                    mark,
+                    f"port '{port.name}' takes a {port.type_name}, but '{ref.key}' holds a "
+                    f"{writer.type_name}",
+                    node.path,
+                )
+        return BlackboardKey(target.key)
+
+    def _subtree(
+        self, node: Node, values: dict[str, Any], scope: _Scope, stack: list[str]
+    ) -> Behaviour | None:
+        tree_id = values.get("id")
+        if tree_id not in self.source.trees:
+            return None
+        if tree_id in stack:
+            cycle = " -> ".join([*stack[stack.index(tree_id) :], tree_id])
+            self.problems.add(node.mark, f"subtree cycle: {cycle}", node.path)
+            return None
+        self.instances += 1
+        names: dict[str, Any] = {}
+        for key, value in values.items():
+            if key in ("id", "_autoremap"):
+                continue
+            names[key] = scope.resolve(value.key) if isinstance(value, KeyRef) else value
+        prefix = "" if values.get("_autoremap") else f"{tree_id}{self.instances}_"
+        inner = _Scope(names, scope, prefix)
+        root = self.source.trees[tree_id]
+        return self._build(root, inner, [*stack, tree_id], tree_id)

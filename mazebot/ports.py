@@ -1,0 +1,113 @@
+"""Port declarations: every node type states its inputs and outputs in code.
+
+A port has a name, a Python type, a default, a unit and a one-line doc. That declaration
+is the single source for validation, `mazebot nodes`, docs/nodes.md, the editor schema
+and the BehaviorTree.CPP node model.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any
+
+REQUIRED: Any = type("Required", (), {"__repr__": lambda self: "REQUIRED"})()
+"""The default of a port that a tree must always set."""
+
+# Each unit a port can declare, and the units a value may be written in, with factors.
+UNITS: dict[str, dict[str, float]] = {
+    "cm": {"cm": 1.0, "mm": 0.1, "m": 100.0},
+    "cm/s": {"cm/s": 1.0, "mm/s": 0.1, "m/s": 100.0},
+    "deg": {"deg": 1.0, "rad": 180.0 / math.pi},
+    "deg/s": {"deg/s": 1.0, "rad/s": 180.0 / math.pi},
+    "s": {"s": 1.0, "ms": 0.001, "min": 60.0},
+}
+_QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z/]+)\s*$")
+
+
+@dataclass(frozen=True)
+class Port:
+    """One input or output of a node type."""
+
+    name: str
+    type: type
+    default: Any = REQUIRED
+    unit: str = ""
+    doc: str = ""
+    direction: str = "in"  # "in" or "out"
+    choices: tuple[str, ...] = ()
+    sensor: bool = False  # the value names one of the robot's sensors
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED and self.direction == "in"
+
+    @property
+    def type_name(self) -> str:
+        if self.sensor:
+            return "sensor"
+        return {float: "number", int: "integer", bool: "boolean", str: "string"}[self.type]
+
+    def check(self, value: Any) -> Any:
+        """The value converted to this port's type and unit; ValueError says what is wrong."""
+        if isinstance(value, str) and self.unit and self.type in (float, int):
+            value = to_unit(value, self.unit)
+        if self.type is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f"expected true or false, got {value!r}")
+            return value
+        if self.type in (float, int):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"expected {self._number_words()}, got {value!r}")
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"expected a finite number, got {value!r}")
+            if self.type is int:
+                if value != int(value):
+                    raise ValueError(f"expected a whole number, got {value!r}")
+                return int(value)
+            try:
+                return float(value)
+            except OverflowError:  # an int beyond the range of a float
+                raise ValueError("expected a finite number, got one too large") from None
+        if not isinstance(value, str):
+            raise ValueError(f"expected a {self.type_name}, got {value!r}")
+        if self.choices and value not in self.choices:
+            raise ValueError(f"expected one of {', '.join(self.choices)}, got {value!r}")
+        return value
+
+    def _number_words(self) -> str:
+        kind = "a whole number" if self.type is int else "a number"
+        return f"{kind} in {self.unit}" if self.unit else kind
+
+
+def In(
+    name: str,
+    type: type,
+    default: Any = REQUIRED,
+    unit: str = "",
+    doc: str = "",
+    *,
+    choices: tuple[str, ...] = (),
+    sensor: bool = False,
+) -> Port:
+    """Declare an input port."""
+    return Port(name, type, default, unit, doc, "in", choices, sensor)
+
+
+def Out(name: str, type: type, unit: str = "", doc: str = "") -> Port:
+    """Declare an output port: its value in a tree is the blackboard entry it writes."""
+    return Port(name, type, REQUIRED, unit, doc, "out")
+
+
+def to_unit(text: str, unit: str) -> float:
+    """'100 mm' -> 10.0 for unit 'cm'; a clear ValueError for a wrong or unknown unit."""
+    match = _QUANTITY.match(text)
+    if not match:
+        raise ValueError(f"expected a number in {unit}, got {text!r}")
+    number, written = float(match.group(1)), match.group(2)
+    factors = UNITS.get(unit, {unit: 1.0})
+    if written not in factors:
+        kinds = ", ".join(factors)
+        raise ValueError(f"'{written}' is not a unit of this port, which takes {kinds}")
+    return number * factors[written]

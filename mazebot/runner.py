@@ -1,0 +1,158 @@
+"""The tick loop: fixed-rate ticks of backend time, stop conditions, and the outcome.
+
+Whatever ends a run (the tree's result, the backend's verdict, the time limit, Ctrl-C,
+SIGTERM, an error) the motors are stopped first, then the tree is halted.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from mazebot.blackboard import RunBlackboard
+from mazebot.compiler import CompiledTree
+from mazebot.context import RunContext
+from mazebot.kinematics import Kinematics
+from mazebot.outcome import Outcome
+from mazebot.robot import Robot
+from mazebot.trace import STATUS_LETTERS, TraceWriter
+
+
+class Runner:
+    """Runs one compiled tree on one robot."""
+
+    def __init__(
+        self,
+        tree: CompiledTree,
+        robot: Robot,
+        kinematics: Kinematics,
+        *,
+        tick_s: float = 0.05,
+        time_limit_s: float = 300.0,
+        trace: TraceWriter | None = None,
+        header: dict[str, Any] | None = None,
+    ) -> None:
+        self.tree = tree
+        self.robot = robot
+        self.tick_s = tick_s
+        self.time_limit_s = time_limit_s
+        self.trace = trace
+        self.header = header or {}
+        self.blackboard = RunBlackboard(tree.keys, tree.source.blackboard)
+        self.ctx = RunContext(robot, kinematics, self.blackboard)
+        self.nodes = list(tree.root.iterate())
+        self.interrupted = ""
+
+    def run(self) -> Outcome:
+        """Tick until something ends the run; the outcome says what."""
+        bt = py_trees.trees.BehaviourTree(self.tree.root)
+        try:
+            with self._signals():
+                bt.setup(ctx=self.ctx)
+                self._write_header()
+                outcome = self._loop(bt)
+        finally:
+            self._shutdown()
+        if self.trace:
+            self.trace.write({"outcome": outcome.as_dict()})
+        return outcome
+
+    def _loop(self, bt: py_trees.trees.BehaviourTree) -> Outcome:
+        robot, ctx = self.robot, self.ctx
+        start = robot.now()
+        deadline = start
+        ticks = 0
+        distance = 0.0
+        last_travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
+        while True:
+            ctx.new_tick()
+            bt.tick()
+            ticks += 1
+            travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
+            distance += abs(travel - last_travel)
+            last_travel = travel
+            if self.trace:
+                self._write_tick()
+            elapsed = robot.now() - start
+            ending = self._ending(elapsed)
+            if ending is not None:
+                outcome, reason, judged_by, turn = ending
+                return Outcome(
+                    outcome, reason, elapsed, ticks, ctx.stats.turns, distance, judged_by, turn
+                )
+            deadline += self.tick_s
+            robot.advance(deadline)
+
+    def _ending(self, elapsed: float) -> tuple[str, str, str, int | None] | None:
+        """(outcome, reason, judged by, failed at turn) when the run is over, else None."""
+        verdict = self.robot.verdict()
+        if verdict is not None:
+            return verdict.outcome, verdict.reason, "referee", verdict.turn or None
+        root = self.tree.root
+        if root.status == Status.SUCCESS:
+            return "escaped", "the tree succeeded", "tree", None
+        if root.status == Status.FAILURE:
+            tip = root.tip()
+            where = (
+                f" at {tip.name}: {tip.feedback_message}" if tip and tip.feedback_message else ""
+            )
+            return "failed", f"the tree failed{where}", "tree", None
+        if self.interrupted:
+            return "interrupted", self.interrupted, "runner", None
+        if elapsed >= self.time_limit_s:
+            return "timeout", f"no result after {self.time_limit_s:g} s", "runner", None
+        return None
+
+    def _shutdown(self) -> None:
+        with suppress(Exception):  # a lost connection must not hide the first error
+            self.robot.stop()
+        with suppress(Exception):
+            self.tree.root.stop(Status.INVALID)
+        self.blackboard.close()
+
+    def _write_header(self) -> None:
+        if self.trace:
+            nodes = [[self.tree.paths.get(id(n), ""), n.name, type(n).__name__] for n in self.nodes]
+            self.trace.write({"header": {**self.header, "tick_s": self.tick_s, "nodes": nodes}})
+
+    def _write_tick(self) -> None:
+        assert self.trace is not None
+        ctx = self.ctx
+        readings = {name: ctx.distance(name) for name in self.robot.sensor_names}
+        record: dict[str, Any] = {
+            "t": self.robot.now(),
+            "readings": readings,
+            "command": list(ctx.command),
+            "wheels": list(self.robot.wheel_positions()),
+            "status": "".join(STATUS_LETTERS[n.status.name] for n in self.nodes),
+        }
+        pose = self.robot.pose()
+        if pose is not None:
+            record["pose"] = list(pose)
+        tip = self.tree.root.tip()
+        if tip is not None:
+            record["active"] = tip.name
+        self.trace.write(record)
+
+    @contextmanager
+    def _signals(self) -> Iterator[None]:
+        """Ctrl-C and SIGTERM end the run at the next tick, through the normal shutdown."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def interrupt(signum: int, _frame: Any) -> None:
+            self.interrupted = f"stopped by {signal.Signals(signum).name}"
+
+        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)

@@ -1,0 +1,73 @@
+"""One run from file names to outcome: what `mazebot run` and `mazebot trials` share."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from mazebot.compiler import compile_tree
+from mazebot.kinematics import Kinematics
+from mazebot.outcome import Outcome
+from mazebot.profile import load_profile
+from mazebot.project import DEFAULT_ROBOT
+from mazebot.registry import Registry, default_registry
+from mazebot.robot import BackendOptions
+from mazebot.runner import Runner
+from mazebot.trace import TraceWriter
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Everything that decides a run."""
+
+    tree: str
+    backend: str = "sim"
+    maze: str | None = None
+    robot: str = str(DEFAULT_ROBOT)
+    scenario: str | None = None
+    seed: int = 0
+    preset: str | None = None
+    address: str | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+    tick_s: float = 0.05
+    time_limit_s: float = 300.0
+    trace: str | None = None
+
+
+def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
+    """Check every input, then run the tree on the backend and return the outcome.
+
+    Bad input raises MazebotError before anything moves.
+    """
+    registry = registry or default_registry()
+    profile = load_profile(settings.robot)
+    tree = compile_tree(settings.tree, settings.overrides, profile.sensor_names, registry)
+    factory = registry.backend(settings.backend)
+    options = BackendOptions(
+        profile, settings.maze, settings.scenario, settings.seed, settings.preset, settings.address
+    )
+    trace = TraceWriter(settings.trace) if settings.trace else None
+    robot = factory(options)
+    header = {
+        "tree": settings.tree,
+        "backend": settings.backend,
+        "maze": settings.maze,
+        "robot": settings.robot,
+        "seed": settings.seed,
+        "params": tree.params,
+    }
+    try:
+        runner = Runner(
+            tree,
+            robot,
+            Kinematics.of(profile),
+            tick_s=settings.tick_s,
+            time_limit_s=settings.time_limit_s,
+            trace=trace,
+            header=header,
+        )
+        return runner.run()
+    finally:
+        robot.close()
+        if trace:
+            trace.close()

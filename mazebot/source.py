@@ -1,0 +1,136 @@
+"""Safe YAML loading that remembers where every value came from.
+
+Only YAML's plain data types are built (no tag constructs a Python object); mappings and
+lists keep the file:line:column of each key and item so that errors can point at them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from mazebot.errors import Mark, MazebotError
+
+
+class Map(dict[str, Any]):
+    """A YAML mapping with the marks of its keys and values."""
+
+    mark: Mark
+    key_marks: dict[str, Mark]
+    value_marks: dict[str, Mark]
+
+    def key_mark(self, key: str) -> Mark:
+        return self.key_marks.get(key, self.mark)
+
+    def value_mark(self, key: str) -> Mark:
+        return self.value_marks.get(key, self.mark)
+
+
+class Seq(list[Any]):
+    """A YAML sequence with the mark of each item."""
+
+    mark: Mark
+    item_marks: list[Mark]
+
+    def item_mark(self, index: int) -> Mark:
+        return self.item_marks[index] if index < len(self.item_marks) else self.mark
+
+
+def mark_of(node: yaml.Node, file: str) -> Mark:
+    return Mark(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+def load_text(text: str, file: str) -> Any:
+    """Parse one YAML document; `file` names it in errors. Empty text gives None."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        return None if node is None else _Builder(file).build(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = Mark(file, mark.line + 1, mark.column + 1) if mark else Mark(file, 1, 1)
+        raise MazebotError.at(where, f"YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise MazebotError.at(Mark(file, 1, 1), f"YAML error: {exc}") from None
+    except RecursionError:
+        raise MazebotError.at(Mark(file, 1, 1), "YAML nested too deeply") from None
+
+
+def load_file(path: str | Path, what: str = "file") -> Any:
+    """Read and parse a YAML file, with a clear error when it cannot be read."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise MazebotError(f"{path}: no such {what}") from None
+    except (OSError, ValueError) as exc:  # ValueError: undecodable text, a NUL in the name
+        raise MazebotError(f"{path}: cannot read {what}: {exc}") from None
+    return load_text(text, str(path))
+
+
+_PLAIN_TAGS = {"tag:yaml.org,2002:seq", "tag:yaml.org,2002:map"}
+
+
+class _Builder:
+    """Turns composed YAML nodes into Map, Seq and plain scalars, refusing recursion."""
+
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.constructor = yaml.SafeLoader("")
+        self.active: set[int] = set()
+        self.built: dict[int, Any] = {}
+
+    def build(self, node: yaml.Node) -> Any:
+        mark = mark_of(node, self.file)
+        if isinstance(node, yaml.ScalarNode):
+            try:
+                return self.constructor.construct_object(node, deep=True)
+            except yaml.MarkedYAMLError as exc:
+                raise MazebotError.at(mark, f"bad value {node.value!r}: {exc.problem}") from None
+            except RecursionError:
+                raise
+            except Exception as exc:  # a tagged scalar fails in many ways: !!bool x, !!int ''
+                raise MazebotError.at(mark, f"bad value {node.value!r}: {exc}") from None
+        if node.tag not in _PLAIN_TAGS:
+            raise MazebotError.at(mark, f"YAML tag '{node.tag}' is not supported here")
+        if id(node) in self.built:  # an alias: share what was built, never expand twice
+            return self.built[id(node)]
+        if id(node) in self.active:
+            raise MazebotError.at(mark, "a YAML alias refers to itself")
+        self.active.add(id(node))
+        try:
+            value = (
+                self._seq(node, mark)
+                if isinstance(node, yaml.SequenceNode)
+                else self._map(node, mark)
+            )
+        finally:
+            self.active.discard(id(node))
+        self.built[id(node)] = value
+        return value
+
+    def _seq(self, node: yaml.Node, mark: Mark) -> Seq:
+        seq = Seq(self.build(item) for item in node.value)
+        seq.mark = mark
+        seq.item_marks = [mark_of(item, self.file) for item in node.value]
+        return seq
+
+    def _map(self, node: yaml.Node, mark: Mark) -> Map:
+        result = Map()
+        result.mark = mark
+        result.key_marks = {}
+        result.value_marks = {}
+        for key_node, value_node in node.value:
+            key_mark = mark_of(key_node, self.file)
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                raise MazebotError.at(key_mark, "YAML merge keys (<<) are not supported")
+            key = self.build(key_node)
+            if not isinstance(key, str):
+                raise MazebotError.at(key_mark, f"a key must be a name, not {key!r}")
+            if key in result:
+                raise MazebotError.at(key_mark, f"duplicate key '{key}'")
+            result[key] = self.build(value_node)
+            result.key_marks[key] = key_mark
+            result.value_marks[key] = mark_of(value_node, self.file)
+        return result

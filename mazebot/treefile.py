@@ -1,0 +1,294 @@
+"""Reading tree files: YAML to a checked syntax tree, with includes and parameters.
+
+A tree file has `params` (load-time values, overridable with --set), `trees` (named
+trees), `main` (the tree to run), and may `include` other tree files (subtree libraries).
+A node is `Type` or `Type: body`; docs/tree-language.md describes the syntax.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mazebot.errors import Mark, MazebotError, Problems, unknown
+from mazebot.registry import Registry
+from mazebot.schema import Fields
+from mazebot.source import Map, Seq, load_file
+
+_PARAM = re.compile(r"^(-?)\$([A-Za-z_][A-Za-z0-9_]*)$")
+_KEY = re.compile(r"^\{([A-Za-z_][A-Za-z0-9_]*)\}$")
+_KEY_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class ParamRef:
+    """`$name` (or `-$name`) in a port: a parameter of the file."""
+
+    name: str
+    negate: bool = False
+
+
+@dataclass(frozen=True)
+class KeyRef:
+    """`{name}` in a port: an entry of the blackboard."""
+
+    key: str
+
+
+@dataclass
+class Node:
+    """One node as written: its type, ports (literal, ParamRef or KeyRef) and children."""
+
+    type: str
+    mark: Mark
+    path: str
+    name: str = ""
+    ports: dict[str, Any] = field(default_factory=dict)
+    port_marks: dict[str, Mark] = field(default_factory=dict)  # where each port's name is
+    value_marks: dict[str, Mark] = field(default_factory=dict)  # where each port's value is
+    children: list[Node] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return self.name or self.type
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    value: Any
+    mark: Mark
+
+
+@dataclass
+class TreeFile:
+    """A tree file with everything it includes."""
+
+    file: str
+    main: str
+    params: dict[str, Param]
+    trees: dict[str, Node]
+    blackboard: dict[str, Any]
+    blackboard_marks: dict[str, Mark]
+    description: str = ""
+
+
+def read_tree_file(path: str | Path, registry: Registry, problems: Problems) -> TreeFile:
+    """Parse a tree file and its includes. Mistakes go to `problems`, so that checks of
+    the parts that did parse can add theirs and the file is rejected with all of them."""
+    tree_file = _Reader(registry, problems).read(Path(path), None)
+    assert tree_file is not None
+    return tree_file
+
+
+class _Reader:
+    def __init__(self, registry: Registry, problems: Problems) -> None:
+        self.registry = registry
+        self.problems = problems
+        self.loaded: set[Path] = set()
+
+    def read(self, path: Path, included_at: Mark | None) -> TreeFile | None:
+        try:
+            data = load_file(path, "tree file")
+        except MazebotError as error:
+            if included_at is None:
+                raise
+            self.problems.add(included_at, f"cannot include {path}: " + error.problems[0].message)
+            return None
+        self.loaded.add(path.resolve())  # after reading: a path that cannot be read may not resolve
+        file = str(path)
+        top = Fields(data, self.problems, "", Mark(file, 1, 1))
+        if data is None:
+            self.problems.add(Mark(file, 1, 1), "the tree file is empty; it needs 'trees'")
+        result = TreeFile(file, "", {}, {}, {}, {}, top.text("description", ""))
+        for inc, mark in top.sequence("include"):
+            if not isinstance(inc, str):
+                self.problems.add(mark, f"an include is a file name, got {inc!r}")
+                continue
+            inc_path = path.parent / inc
+            try:
+                seen, exists = inc_path.resolve() in self.loaded, inc_path.exists()
+            except (OSError, ValueError) as exc:  # a NUL in the name, a name too long
+                self.problems.add(mark, f"cannot include '{inc}': {exc}")
+                continue
+            if seen:
+                continue
+            if not exists:
+                self.problems.add(mark, f"included file '{inc}' not found (looked for {inc_path})")
+                continue
+            included = self.read(inc_path, mark)
+            if included is not None:
+                self._merge(result, included)
+        for name, value, mark in top.items("params"):
+            if isinstance(value, (dict, list)) or value is None:
+                self.problems.add(mark, f"parameter '{name}' must be a number, string or boolean")
+            result.params[name] = Param(name, value, mark)
+        for key, value, mark in top.items("blackboard"):
+            if not _KEY_NAME.match(key):
+                self.problems.add(
+                    mark, f"'{key}' is not a blackboard entry name (letters, digits, _)"
+                )
+            result.blackboard[key] = value
+            result.blackboard_marks[key] = mark
+        own_trees: list[str] = []
+        for name, value, mark in top.items("trees"):
+            if name in result.trees:
+                first = result.trees[name].mark
+                self.problems.add(mark, f"tree '{name}' is already defined at {first}")
+                continue
+            if self.registry.get(name) is not None:
+                self.problems.add(mark, f"tree '{name}' has the name of a node type; rename it")
+            node = self.node(value, top.child("trees").where(name), name)
+            if node is not None:
+                result.trees[name] = node
+                own_trees.append(name)
+        if "trees" not in top.data and data is not None:
+            self.problems.add(top.mark, "missing 'trees': a tree file defines at least one tree")
+        result.main = top.text("main", own_trees[0] if own_trees else "")
+        if "main" in top.data and result.main not in result.trees:
+            self.problems.add(top.where("main"), unknown("tree", result.main, result.trees))
+        top.done()
+        return result
+
+    def _merge(self, into: TreeFile, included: TreeFile) -> None:
+        for name, node in included.trees.items():
+            if name in into.trees:
+                self.problems.add(
+                    node.mark, f"tree '{name}' is already defined at {into.trees[name].mark}"
+                )
+            into.trees[name] = node
+        into.params.update(included.params)
+        into.blackboard.update(included.blackboard)
+        into.blackboard_marks.update(included.blackboard_marks)
+
+    def node(self, value: Any, mark: Mark, path: str) -> Node | None:
+        """A node from `Type` or `Type: body`."""
+        if isinstance(value, str):
+            type_name, body, body_mark = value, None, mark
+        elif isinstance(value, Map) and len(value) == 1:
+            type_name = next(iter(value))
+            body, body_mark, mark = (
+                value[type_name],
+                value.value_mark(type_name),
+                value.key_mark(type_name),
+            )
+        else:
+            self.problems.add(
+                getattr(value, "mark", mark),
+                "expected a node: a node type, or a mapping of one node type to its ports",
+                path,
+            )
+            return None
+        node_type = self.registry.get(type_name)
+        here = f"{path}/{type_name}"
+        if node_type is None:
+            self.problems.add(mark, self.registry.unknown_node(type_name), path)
+            return None
+        node = Node(type_name, mark, here)
+        if node_type.category == "control":
+            if isinstance(body, Seq):
+                body = _with_children(body)
+            count = self._body(node, body, body_mark, "children")
+        elif node_type.category == "decorator":
+            if isinstance(body, Seq):
+                self.problems.add(mark, _children_message(type_name, "decorator", len(body)), here)
+                return None
+            if (
+                body is None
+                or isinstance(body, str)
+                or (isinstance(body, Map) and len(body) == 1 and next(iter(body))[:1].isupper())
+            ):
+                body = _with_child(body, body_mark)
+            count = self._body(node, body, body_mark, "child")
+        else:
+            count = self._body(node, body, body_mark, None)
+        lo, hi = node_type.children
+        if count is not None and (count < lo or (hi is not None and count > hi)):
+            self.problems.add(mark, _children_message(type_name, node_type.category, count), here)
+        return node
+
+    def _body(self, node: Node, body: Any, mark: Mark, children_key: str | None) -> int | None:
+        """Read ports and children into `node`; the number of children as written (also
+        those with mistakes), or None when the body is malformed and already reported."""
+        count: int | None = 0
+        if body is None:
+            return count
+        if not isinstance(body, Map):
+            what = "its ports" if children_key is None else f"its ports and {children_key}"
+            self.problems.add(
+                mark, f"{node.type} takes a mapping of {what}, got {body!r}", node.path
+            )
+            return None
+        for key, value in body.items():
+            key_mark, value_mark = body.key_mark(key), body.value_mark(key)
+            if key == "name":
+                node.name = str(value)
+            elif key == children_key == "children":
+                if not isinstance(value, Seq):
+                    self.problems.add(value_mark, "'children' must be a list of nodes", node.path)
+                    count = None
+                    continue
+                count = len(value)
+                for i, item in enumerate(value):
+                    child = self.node(item, value.item_mark(i), f"{node.path}[{i}]")
+                    if child is not None:
+                        node.children.append(child)
+            elif key == children_key == "child":
+                if isinstance(value, Seq):
+                    self.problems.add(
+                        value_mark, _children_message(node.type, "decorator", len(value)), node.path
+                    )
+                    count = None
+                    continue
+                count = 1
+                child = self.node(value, value_mark, node.path)
+                if child is not None:
+                    node.children.append(child)
+            else:
+                node.ports[key] = self.port_value(value, value_mark, node.path, key)
+                node.port_marks[key] = key_mark
+                node.value_marks[key] = value_mark
+        return count
+
+    def port_value(self, value: Any, mark: Mark, path: str, port: str) -> Any:
+        """A literal, ParamRef or KeyRef; None for a value that is no port value (reported)."""
+        if isinstance(value, str):
+            if m := _PARAM.match(value):
+                return ParamRef(m.group(2), bool(m.group(1)))
+            if m := _KEY.match(value):
+                return KeyRef(m.group(1))
+            return value
+        if isinstance(value, Map) and len(value) == 1 and next(iter(value.values())) is None:
+            key = next(iter(value))
+            if _KEY_NAME.match(key):
+                return KeyRef(key)
+        if isinstance(value, (dict, list)) or value is None:
+            self.problems.add(
+                mark,
+                f"port '{port}' takes a value, a $parameter or a {{blackboard}} entry, got {value!r}",
+                path,
+            )
+            return None
+        return value
+
+
+def _with_children(items: Seq) -> Map:
+    body = Map(children=items)
+    body.mark, body.key_marks, body.value_marks = items.mark, {}, {"children": items.mark}
+    return body
+
+
+def _with_child(child: Any, mark: Mark) -> Map:
+    body = Map(child=child) if child is not None else Map()
+    body.mark, body.key_marks, body.value_marks = mark, {}, {"child": mark}
+    return body
+
+
+def _children_message(type_name: str, category: str, count: int) -> str:
+    if category == "decorator":
+        return f"{type_name} is a decorator and takes exactly one child, got {count}"
+    if category == "control":
+        return f"{type_name} needs at least one child, got {count}"
+    return f"{type_name} is a leaf and takes no children"

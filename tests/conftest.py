@@ -1,0 +1,65 @@
+"""Shared fixtures: the paper's robot, trees written on the fly, scripted mock robots."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from backends.mock import MockRobot, parse_scenario
+from mazebot.compiler import CompiledTree, compile_tree
+from mazebot.kinematics import Kinematics
+from mazebot.outcome import Outcome
+from mazebot.profile import RobotProfile, load_profile
+from mazebot.runner import Runner
+from mazebot.source import load_text
+from mazebot.trace import TraceWriter
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared"
+
+
+@pytest.fixture(scope="session")
+def paper_robot() -> RobotProfile:
+    return load_profile(ROOT / "robots" / "ev3_paper.yaml")
+
+
+@pytest.fixture
+def make_tree(tmp_path: Path, paper_robot: RobotProfile) -> Callable[..., CompiledTree]:
+    """Compile YAML text written to a file (or a path) for the paper's robot."""
+
+    def make(text: str | Path, **overrides: object) -> CompiledTree:
+        path = text if isinstance(text, Path) else tmp_path / f"tree{len(list(tmp_path.glob('*.yaml')))}.yaml"
+        if not isinstance(text, Path):
+            path.write_text(text, encoding="utf-8")
+        return compile_tree(path, overrides, paper_robot.sensor_names)
+
+    return make
+
+
+@pytest.fixture
+def make_mock(paper_robot: RobotProfile) -> Callable[[str], MockRobot]:
+    """A mock robot whose readings follow a scenario given as YAML text."""
+
+    def make(scenario: str) -> MockRobot:
+        data = load_text(scenario, "<scenario>")
+        return MockRobot(paper_robot, parse_scenario(data, "<scenario>", paper_robot.sensor_names))
+
+    return make
+
+
+@pytest.fixture
+def run_tree(paper_robot: RobotProfile, tmp_path: Path) -> Callable[..., Outcome]:
+    """Run a compiled tree on a robot through the real Runner; `trace=True` writes one."""
+
+    def run(tree: CompiledTree, robot: object, *, trace: bool = False, **options: object) -> Outcome:
+        writer = TraceWriter(tmp_path / "trace.jsonl") if trace else None
+        runner = Runner(tree, robot, Kinematics.of(paper_robot), trace=writer, **options)  # type: ignore[arg-type]
+        try:
+            return runner.run()
+        finally:
+            if writer:
+                writer.close()
+
+    return run

@@ -1,0 +1,154 @@
+"""The simulator's referee: escaped, collision, stuck, loop, and the turn a failure is at."""
+
+from __future__ import annotations
+
+import pytest
+
+from backends.sim import Referee, SimRobot
+from backends.sim.referee import ordinal
+from mazebot.maze import Maze, Pose, Wall, parse_maze
+from mazebot.profile import load_profile
+
+PROFILE = load_profile("robots/ev3_paper.yaml")
+SPEED = 360.0  # deg/s: about 17.6 cm/s
+
+
+def box(width: float, height: float, start: Pose) -> Maze:
+    walls = (
+        Wall(0, 0, width, 0),
+        Wall(width, 0, width, height),
+        Wall(width, height, 0, height),
+        Wall(0, height, 0, 0),
+    )
+    return Maze("box", "", round(width / 30), round(height / 30), 30.0, 1.5, 15.0, walls, start)
+
+
+EXIT_MAZE = """\
+cell_cm: 30
+wall_thickness_cm: 1.5
+goal: exit
+map: |
+  o---o---o
+  |       |
+  o   o---o
+  | S
+  o---o---o
+"""
+
+
+def run_until_verdict(robot: SimRobot, limit_s: float = 30.0) -> None:
+    while robot.verdict() is None and robot.now() < limit_s:
+        robot.advance(robot.now() + 0.05)
+
+
+def test_driving_out_of_the_exit_is_escaped() -> None:
+    maze = parse_maze(EXIT_MAZE, "exit.yaml")
+    robot = SimRobot(PROFILE, maze)
+    robot.set_wheel_speeds(SPEED, SPEED)
+    run_until_verdict(robot)
+    verdict = robot.verdict()
+    assert verdict is not None and verdict.outcome == "escaped"
+    assert verdict.turn == 0
+    assert robot.pose()[0] > maze.width_cm + 0.75  # out through the east gap
+    assert verdict.time_s == pytest.approx((maze.width_cm - 15) / 17.6, abs=0.5)
+
+
+def test_driving_into_a_wall_is_a_collision_after_a_second() -> None:
+    robot = SimRobot(PROFILE, box(120, 120, Pose(60, 60, 0)))
+    robot.set_wheel_speeds(SPEED, SPEED)
+    run_until_verdict(robot)
+    verdict = robot.verdict()
+    assert verdict is not None and verdict.outcome == "collision"
+    assert verdict.reason.startswith("failed at 1st turn: collision")
+    arrival = (120 - 0.75 - 9 - 60) / 17.6  # the bumper reaches the wall
+    assert arrival + 0.9 < verdict.time_s < arrival + 1.5
+    assert verdict.details["force_n"] > 1.0
+
+
+def test_scraping_along_a_wall_is_not_a_collision() -> None:
+    robot = SimRobot(PROFILE, box(600, 60, Pose(30, 40, 10)))  # 10 deg into the north wall
+    robot.set_wheel_speeds(SPEED, SPEED)
+    run_until_verdict(robot, limit_s=8.0)
+    assert robot.verdict() is None
+    assert robot.referee.contact_s > 3.0  # it did touch the wall, all along
+    x, _, _ = robot.pose()
+    assert x > 150
+
+
+def test_a_robot_that_does_not_move_is_stuck_after_10_s() -> None:
+    robot = SimRobot(PROFILE, box(120, 120, Pose(60, 60, 0)))
+    robot.set_wheel_speeds(-100, 100)  # spinning in place is no progress either
+    run_until_verdict(robot)
+    verdict = robot.verdict()
+    assert verdict is not None and verdict.outcome == "stuck"
+    assert verdict.time_s == pytest.approx(10.0, abs=0.06)
+
+
+def test_entering_the_same_cell_the_same_way_again_and_again_is_a_loop() -> None:
+    robot = SimRobot(PROFILE, box(240, 60, Pose(15, 15, 0)))
+    for trip in range(8):  # back and forth between cells (0, 0) and (1, 0), facing east
+        speed = SPEED if trip % 2 == 0 else -SPEED
+        robot.set_wheel_speeds(speed, speed)
+        robot.advance(robot.now() + 2.0)
+        if robot.verdict():
+            break
+    verdict = robot.verdict()
+    assert verdict is not None and verdict.outcome == "loop"
+    assert "heading east 4 times" in verdict.reason
+
+
+def test_a_verdict_is_final() -> None:
+    robot = SimRobot(PROFILE, box(120, 120, Pose(60, 60, 0)))
+    robot.set_wheel_speeds(SPEED, SPEED)
+    run_until_verdict(robot)
+    first = robot.verdict()
+    robot.set_wheel_speeds(-SPEED, -SPEED)
+    robot.advance(robot.now() + 3.0)
+    assert robot.verdict() is first
+
+
+def feed(referee: Referee, t: float, headings: list[float], force: float = 0.0) -> float:
+    """Observe a run of headings, one a sample, at the middle of the box; the time after."""
+    for heading in headings:
+        referee.observe(t, (60.0, 60.0 + t * 0.5, heading), force)  # creeping: not stuck
+        t += referee.rules.sample_period_s
+    return t
+
+
+def test_turns_count_when_the_heading_settles_90_degrees_away() -> None:
+    referee = Referee(box(120, 120, Pose(60, 60, 0)), (60, 60, 0))
+    t = feed(referee, 0.0, [0.0] * 5 + [10.0 * i for i in range(10)] + [90.0] * 5)
+    assert referee.turns == 1
+    t = feed(referee, t, [90.0 - 10.0 * i for i in range(28)] + [-180.0] * 5)  # 270 right
+    assert referee.turns == 4
+    t = feed(referee, t, [-150.0] * 10)  # a 30 degree correction is no turn
+    assert referee.turns == 4
+    feed(referee, t, [-150.0] * 30, force=5.0)
+    verdict = referee.verdict
+    assert verdict is not None and verdict.turn == 5
+    assert verdict.reason.startswith("failed at 5th turn: collision")
+
+
+def test_an_incomplete_turn_still_counts() -> None:
+    referee = Referee(box(120, 120, Pose(60, 60, 0)), (60, 60, 0))
+    feed(referee, 0.0, [0.0] * 5 + [7.0 * i for i in range(10)] + [63.0] * 5)
+    assert referee.turns == 1
+
+
+@pytest.mark.parametrize(
+    ("n", "text"),
+    [
+        (1, "1st"),
+        (2, "2nd"),
+        (3, "3rd"),
+        (4, "4th"),
+        (11, "11th"),
+        (12, "12th"),
+        (13, "13th"),
+        (21, "21st"),
+        (22, "22nd"),
+        (111, "111th"),
+    ],
+)
+def test_ordinals(n: int, text: str) -> None:
+    assert ordinal(n) == text

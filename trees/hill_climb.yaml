@@ -1,0 +1,37 @@
+# The hill-climbing robot of Rakhmanov et al., "Experimentation on the motion of an
+# obstacle avoiding robot" (Nile University of Nigeria), Figure 3, as a behaviour tree:
+# drive straight; 10 cm from the front wall stop; back off 5 cm; compare the left and
+# right distances; turn 90 degrees toward the larger (the "higher hill"); repeat until
+# the robot is out of the maze.
+description: The paper's hill climber; no dead ends or loops allowed.
+
+params:
+  stop_cm: 10       # "when the front sensor reads 10 cm, the robot stops" (paper, Sec. 3)
+  backoff_cm: 5     # "it moves back a small distance" of 5 cm before deciding (paper, Sec. 3)
+  speed_cm_s: 10    # "programmed to go slowly so that it decides correctly" (paper, Sec. 4);
+                    # about 350 cm of route in about 37 s (paper, Table 1)
+  turn_deg: 90      # "turns 90 degrees toward the side with the larger distance" (paper, Sec. 3)
+  turn_speed_deg_s: 60
+
+main: HillClimb
+
+trees:
+  HillClimb:
+    ReactiveFallback:
+      - OutOfMaze                        # every sensor reads open space: escaped
+      - KeepRunningUntilFailure:         # otherwise climb, one wall after another
+          SubTree: {id: ClimbStep}
+
+  ClimbStep:                             # one pass of the paper's loop
+    Sequence:
+      - DriveUntil: {sensor: front, below_cm: $stop_cm, speed_cm_s: $speed_cm_s}
+      - Stop
+      - DriveDistance: {distance_cm: -$backoff_cm, speed_cm_s: $speed_cm_s}
+      - SubTree: {id: TurnTowardLarger}
+
+  TurnTowardLarger:                      # hill climbing: the larger distance is the better state
+    Fallback:
+      - Sequence:
+          - SensorGreater: {sensor: left, other: right}
+          - Turn: {angle_deg: $turn_deg, speed_deg_s: $turn_speed_deg_s}
+      - Turn: {angle_deg: -$turn_deg, speed_deg_s: $turn_speed_deg_s}
