@@ -61,19 +61,25 @@ class SensorGreater(Condition):
 
 
 class OutOfMaze(Condition):
-    """Succeed when every sensor reads open space: the robot has left the maze."""
+    """Succeed when every sensor reads open space (for `for_s`): the robot has left the maze."""
 
     ports = (
-        In(
-            "open_cm", float, NOTHING_IN_RANGE_CM, "cm", "a reading at least this far is open space"
-        ),
+        In("open_cm", float, NOTHING_IN_RANGE_CM, "cm", "a reading at least this far is open space"),
+        In("for_s", float, 0.0, "s", "for at least this long (echoes lost in a turn are brief)"),
     )
     open_cm: float
+    for_s: float
+    open_since: float | None = None
 
     def update(self) -> Status:
-        return _status(
-            all(self.ctx.distance(s) >= self.open_cm for s in self.ctx.robot.sensor_names)
-        )
+        ctx = self.ctx
+        if not all(ctx.distance(s) >= self.open_cm for s in ctx.robot.sensor_names):
+            self.open_since = None
+            return Status.FAILURE
+        now = ctx.now()
+        if self.open_since is None:
+            self.open_since = now
+        return _status(now - self.open_since >= self.for_s)
 
 
 class ReadSensor(Leaf):

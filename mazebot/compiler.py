@@ -8,6 +8,7 @@ reads must be written by a node before it (in tick order) or be given in the fil
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +22,8 @@ from mazebot.ports import Port
 from mazebot.registry import SUBTREE, Registry, default_registry
 from mazebot.source import load_text
 from mazebot.treefile import KeyRef, Node, ParamRef, TreeFile, read_tree_file
+
+_QUANTITY = re.compile(r"^\s*([-+]?)\s*((?:\d|\.\d).*)$")  # a number, maybe with a unit
 
 
 @dataclass
@@ -100,6 +103,7 @@ class _Compiler:
         self.written: dict[str, Port | None] = {}
         self.paths: dict[int, str] = {}
         self.instances = 0
+        self.initial = dict(source.blackboard)  # as written, before any port converted it
 
     def compile(self) -> CompiledTree:
         for name in self.overrides:
@@ -154,6 +158,14 @@ class _Compiler:
                     node.port_marks[key], unknown(f"port of {node.type}", key, names), node.path
                 )
                 continue
+            if isinstance(raw, KeyRef) and node_type.category in ("control", "decorator"):
+                self.problems.add(  # their py_trees objects take their ports once, when built
+                    mark,
+                    f"port '{key}' of {node.type} takes a value or a $parameter, "
+                    "not a blackboard entry",
+                    node.path,
+                )
+                continue
             values[key] = self._port_value(port, raw, mark, node.path)
         for port in node_type.ports:
             if port.name not in node.ports:
@@ -199,7 +211,10 @@ class _Compiler:
             self.problems.add(mark, unknown("parameter", ref.name, self.source.params), path)
             return None
         value = self.overrides.get(ref.name, param.value)
-        if ref.negate:
+        if ref.negate and value is not None:  # None: a bad parameter, already reported
+            if isinstance(value, str) and (quantity := _QUANTITY.match(value)):  # "5 cm"
+                sign, rest = quantity.groups()
+                return rest if sign == "-" else "-" + rest
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 self.problems.add(
                     mark, f"-${ref.name} needs a number, but {ref.name} is {value!r}", path
@@ -214,6 +229,8 @@ class _Compiler:
         origin = ""
         if isinstance(raw, ParamRef):
             origin = " (from --set)" if raw.name in self.overrides else f" (from ${raw.name})"
+        elif isinstance(raw, KeyRef):
+            origin = f" (the value of '{raw.key}' under 'blackboard')"
         try:
             value = port.check(value)
         except ValueError as exc:
@@ -282,6 +299,10 @@ class _Compiler:
                     f"{writer.type_name}",
                     node.path,
                 )
+            if target.key in self.initial:  # given under 'blackboard': it must suit the port
+                value = self._check(port, self.initial[target.key], mark, node.path, target)
+                if value is not None:
+                    self.source.blackboard[target.key] = value  # in the port's type and unit
         return BlackboardKey(target.key)
 
     def _subtree(
@@ -303,4 +324,4 @@ class _Compiler:
         prefix = "" if values.get("_autoremap") else f"{tree_id}{self.instances}_"
         inner = _Scope(names, scope, prefix)
         root = self.source.trees[tree_id]
-        return self._build(root, inner, [*stack, tree_id], tree_id)
+        return self._build(root, inner, [*stack, tree_id], node.name or tree_id)

@@ -20,8 +20,10 @@ from mazebot.registry import NodeType
 
 
 class Parallel(py_trees.composites.Parallel):
-    """Ticks every unfinished child each tick; succeeds at `success_count` successes and
-    fails at `failure_count` failures (-1: all children), halting the rest."""
+    """Ticks every unfinished child each tick, in order; succeeds at `success_count`
+    successes and fails at `failure_count` failures (-1: all children), or once success
+    is out of reach, halting the rest. As in BehaviorTree.CPP the counts are checked after
+    each child, so the first child to reach one decides and the later ones wait."""
 
     def __init__(
         self, name: str, children: list[Behaviour], success_count: int, failure_count: int
@@ -37,20 +39,26 @@ class Parallel(py_trees.composites.Parallel):
                 if child.status != Status.INVALID:
                     child.stop(Status.INVALID)
             self.initialise()
+        new_status = Status.RUNNING
         for child in self.children:
             if child.status not in (Status.SUCCESS, Status.FAILURE):
                 yield from child.tick()
-        successes = sum(c.status == Status.SUCCESS for c in self.children)
-        failures = sum(c.status == Status.FAILURE for c in self.children)
-        new_status = Status.RUNNING
-        if successes >= self.success_count:
-            new_status = Status.SUCCESS
-        elif failures >= self.failure_count or len(self.children) - failures < self.success_count:
-            new_status = Status.FAILURE
+            new_status = self._decide()
+            if new_status != Status.RUNNING:
+                break
         if new_status != Status.RUNNING:
             self.stop(new_status)
         self.status = new_status
         yield self
+
+    def _decide(self) -> Status:
+        successes = sum(c.status == Status.SUCCESS for c in self.children)
+        failures = sum(c.status == Status.FAILURE for c in self.children)
+        if successes >= self.success_count:
+            return Status.SUCCESS
+        if failures >= self.failure_count or len(self.children) - failures < self.success_count:
+            return Status.FAILURE
+        return Status.RUNNING
 
 
 class Timeout(py_trees.decorators.Decorator):

@@ -201,6 +201,7 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
     grid = parse_grid(text, lambda i, j: Mark(file, i + 1, j + 1), problems, Mark(file, 1, 1))
     if grid is None:
         raise MazebotError(problems.items)
+    drawn_well = not problems
     header = _Header(
         name=Path(file).stem,
         file=file,
@@ -208,7 +209,7 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
         wall_thickness_cm=MICROMOUSE_WALL_THICKNESS_CM,
         wall_height_cm=MICROMOUSE_WALL_HEIGHT_CM,
     )
-    return _build(grid, header, problems, None, "cells", grid.mark_at(0, 0))
+    return _build(grid, drawn_well, header, problems, None, "cells", grid.mark_at(0, 0))
 
 
 def _from_yaml(text: str, file: str, cell_cm: float | None) -> Maze:
@@ -228,12 +229,14 @@ def _from_yaml(text: str, file: str, cell_cm: float | None) -> Maze:
         problems.add(top.where("wall_thickness_cm"), "walls as thick as a cell leave no passage")
     goal = top.text("goal", "", choices=("exit", "cells"))
     start = top.child("start")
+    before = len(problems.items)
     grid = _yaml_grid(top, text.splitlines(), problems)
+    drawn_well = len(problems.items) == before
     top.done()
     if grid is None:
         raise MazebotError(problems.items)
     kind = goal if goal in ("exit", "cells") else ""
-    return _build(grid, header, problems, start, kind, top.where("goal"))
+    return _build(grid, drawn_well, header, problems, start, kind, top.where("goal"))
 
 
 def _yaml_grid(top: Fields, source: list[str], problems: Problems) -> Grid | None:
@@ -241,7 +244,8 @@ def _yaml_grid(top: Fields, source: list[str], problems: Problems) -> Grid | Non
     where = top.where("map")
     if "map" not in top.data:
         problems.add(top.mark, "missing 'map' (the wall grid as a block: 'map: |')")
-    if not isinstance(top.raw("map"), str):
+        return None
+    if not isinstance(top.data["map"], str):
         top.text("map")
         return None
     indicator = source[where.line - 1][where.column - 1 :][:1]
@@ -262,20 +266,23 @@ def _yaml_grid(top: Fields, source: list[str], problems: Problems) -> Grid | Non
 
 def _build(
     grid: Grid,
+    drawn_well: bool,
     header: _Header,
     problems: Problems,
     start: Fields | None,
     goal: str,
     goal_mark: Mark,
 ) -> Maze:
-    """Check the start and the goal against the grid, then make the Maze."""
-    drawn_well = not problems
+    """Check the start and the goal against the grid, then make the Maze.
+
+    The outer wall and the paths are only judged when the map is `drawn_well`.
+    """
     pose = _start_pose(grid, header.cell_cm, start, problems)
     gaps = [edge for edge in boundary(grid.cols, grid.rows) if edge not in grid.edges]
     kind = goal or ("cells" if grid.goals else "exit")
     exits = merge(gaps) if kind == "exit" else []
     _check_goal(grid, kind, bool(goal), gaps if drawn_well else None, problems, goal_mark)
-    if drawn_well and not problems and pose is not None:
+    if drawn_well and pose is not None:
         _check_reachable(grid, pose[1], kind, exits, problems)
     if pose is None or problems:
         raise MazebotError(problems.items)

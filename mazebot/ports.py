@@ -12,6 +12,8 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from mazebot.source import short_repr
+
 REQUIRED: Any = type("Required", (), {"__repr__": lambda self: "REQUIRED"})()
 """The default of a port that a tree must always set."""
 
@@ -55,25 +57,25 @@ class Port:
             value = to_unit(value, self.unit)
         if self.type is bool:
             if not isinstance(value, bool):
-                raise ValueError(f"expected true or false, got {value!r}")
+                raise ValueError(f"expected true or false, got {short_repr(value)}")
             return value
         if self.type in (float, int):
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"expected {self._number_words()}, got {value!r}")
+                raise ValueError(f"expected {self._number_words()}, got {short_repr(value)}")
             if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"expected a finite number, got {value!r}")
+                raise ValueError(f"expected a finite number, got {short_repr(value)}")
             if self.type is int:
                 if value != int(value):
-                    raise ValueError(f"expected a whole number, got {value!r}")
+                    raise ValueError(f"expected a whole number, got {short_repr(value)}")
                 return int(value)
             try:
                 return float(value)
             except OverflowError:  # an int beyond the range of a float
                 raise ValueError("expected a finite number, got one too large") from None
         if not isinstance(value, str):
-            raise ValueError(f"expected a {self.type_name}, got {value!r}")
+            raise ValueError(f"expected a {self.type_name}, got {short_repr(value)}")
         if self.choices and value not in self.choices:
-            raise ValueError(f"expected one of {', '.join(self.choices)}, got {value!r}")
+            raise ValueError(f"expected one of {', '.join(self.choices)}, got {short_repr(value)}")
         return value
 
     def _number_words(self) -> str:

@@ -56,6 +56,9 @@ class Robot(Protocol):
     def verdict(self) -> Verdict | None:
         """The backend's judgement that the run is over, or None."""
 
+    def final_verdict(self) -> Verdict | None:
+        """Judge a run that the tree has ended: did it really escape? None: no referee."""
+
     def pose(self) -> tuple[float, float, float] | None:
         """True pose (x cm, y cm, heading deg) where the backend knows it, else None."""
 

@@ -92,9 +92,12 @@ class Runner:
     def _ending(self, elapsed: float) -> tuple[str, str, str, int | None] | None:
         """(outcome, reason, judged by, failed at turn) when the run is over, else None."""
         verdict = self.robot.verdict()
-        if verdict is not None:
-            return verdict.outcome, verdict.reason, "referee", verdict.turn or None
         root = self.tree.root
+        if verdict is None and root.status == Status.SUCCESS:
+            verdict = self.robot.final_verdict()
+        if verdict is not None:
+            failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
+            return verdict.outcome, verdict.reason, "referee", failed_at
         if root.status == Status.SUCCESS:
             return "escaped", "the tree succeeded", "tree", None
         if root.status == Status.FAILURE:

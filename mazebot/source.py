@@ -6,6 +6,7 @@ lists keep the file:line:column of each key and item so that errors can point at
 
 from __future__ import annotations
 
+import reprlib
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,25 @@ class Seq(list[Any]):
         return self.item_marks[index] if index < len(self.item_marks) else self.mark
 
 
+class _ShortRepr(reprlib.Repr):
+    """reprlib for Map and Seq too: never expands what YAML aliases share."""
+
+    def repr_Map(self, x: Map, level: int) -> str:
+        return self.repr_dict(x, level)
+
+    def repr_Seq(self, x: Seq, level: int) -> str:
+        return self.repr_list(x, level)
+
+
+_short = _ShortRepr()
+_short.maxlevel, _short.maxlist, _short.maxdict, _short.maxstring = 2, 5, 5, 60
+
+
+def short_repr(value: Any) -> str:
+    """A value as a message shows it: bounded, however large (or alias-shared) it is."""
+    return _short.repr(value)
+
+
 def mark_of(node: yaml.Node, file: str) -> Mark:
     return Mark(file, node.start_mark.line + 1, node.start_mark.column + 1)
 
@@ -51,10 +71,24 @@ def load_text(text: str, file: str) -> Any:
         mark = exc.problem_mark or exc.context_mark
         where = Mark(file, mark.line + 1, mark.column + 1) if mark else Mark(file, 1, 1)
         raise MazebotError.at(where, f"YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, at an offset
+        where = _offset_mark(text, exc.position, file)
+        raise MazebotError.at(
+            where, f"YAML error: character #x{exc.character:04x} is not allowed"
+        ) from None
     except yaml.YAMLError as exc:
         raise MazebotError.at(Mark(file, 1, 1), f"YAML error: {exc}") from None
     except RecursionError:
         raise MazebotError.at(Mark(file, 1, 1), "YAML nested too deeply") from None
+
+
+def _offset_mark(text: str, offset: int, file: str) -> Mark:
+    """The mark of a character offset, counting line breaks as YAML does."""
+    lines = text[:offset].replace("\r\n", "\n").translate(_BREAKS).split("\n")
+    return Mark(file, len(lines), len(lines[-1]) + 1)
+
+
+_BREAKS = str.maketrans({"\r": "\n", "\x85": "\n", "\u2028": "\n", "\u2029": "\n"})
 
 
 def load_file(path: str | Path, what: str = "file") -> Any:
@@ -127,7 +161,7 @@ class _Builder:
                 raise MazebotError.at(key_mark, "YAML merge keys (<<) are not supported")
             key = self.build(key_node)
             if not isinstance(key, str):
-                raise MazebotError.at(key_mark, f"a key must be a name, not {key!r}")
+                raise MazebotError.at(key_mark, f"a key must be a name, not {short_repr(key)}")
             if key in result:
                 raise MazebotError.at(key_mark, f"duplicate key '{key}'")
             result[key] = self.build(value_node)

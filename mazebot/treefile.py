@@ -15,7 +15,7 @@ from typing import Any
 from mazebot.errors import Mark, MazebotError, Problems, unknown
 from mazebot.registry import Registry
 from mazebot.schema import Fields
-from mazebot.source import Map, Seq, load_file
+from mazebot.source import Map, Seq, load_file, short_repr
 
 _PARAM = re.compile(r"^(-?)\$([A-Za-z_][A-Za-z0-9_]*)$")
 _KEY = re.compile(r"^\{([A-Za-z_][A-Za-z0-9_]*)\}$")
@@ -105,7 +105,7 @@ class _Reader:
         result = TreeFile(file, "", {}, {}, {}, {}, top.text("description", ""))
         for inc, mark in top.sequence("include"):
             if not isinstance(inc, str):
-                self.problems.add(mark, f"an include is a file name, got {inc!r}")
+                self.problems.add(mark, f"an include is a file name, got {short_repr(inc)}")
                 continue
             inc_path = path.parent / inc
             try:
@@ -124,6 +124,7 @@ class _Reader:
         for name, value, mark in top.items("params"):
             if isinstance(value, (dict, list)) or value is None:
                 self.problems.add(mark, f"parameter '{name}' must be a number, string or boolean")
+                value = None  # reported here; its uses say no more
             result.params[name] = Param(name, value, mark)
         for key, value, mark in top.items("blackboard"):
             if not _KEY_NAME.match(key):
@@ -144,11 +145,13 @@ class _Reader:
             if node is not None:
                 result.trees[name] = node
                 own_trees.append(name)
-        if "trees" not in top.data and data is not None:
+        if "trees" not in top.data and isinstance(data, Map):  # else already reported
             self.problems.add(top.mark, "missing 'trees': a tree file defines at least one tree")
         result.main = top.text("main", own_trees[0] if own_trees else "")
         if "main" in top.data and result.main not in result.trees:
             self.problems.add(top.where("main"), unknown("tree", result.main, result.trees))
+        if not result.main and "trees" in top.data and top.data["trees"] in (None, {}):
+            self.problems.add(top.where("trees"), "'trees' is empty: define at least one tree")
         top.done()
         return result
 
@@ -218,7 +221,7 @@ class _Reader:
         if not isinstance(body, Map):
             what = "its ports" if children_key is None else f"its ports and {children_key}"
             self.problems.add(
-                mark, f"{node.type} takes a mapping of {what}, got {body!r}", node.path
+                mark, f"{node.type} takes a mapping of {what}, got {short_repr(body)}", node.path
             )
             return None
         for key, value in body.items():
@@ -267,7 +270,7 @@ class _Reader:
         if isinstance(value, (dict, list)) or value is None:
             self.problems.add(
                 mark,
-                f"port '{port}' takes a value, a $parameter or a {{blackboard}} entry, got {value!r}",
+                f"port '{port}' takes a value, a $parameter or a {{blackboard}} entry, got {short_repr(value)}",
                 path,
             )
             return None

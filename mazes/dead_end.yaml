@@ -1,13 +1,15 @@
-# The paper's board (120 cm x 240 cm, 30 cm roads, 15 cm walls) with one trap for the hill
-# climber: at the second turn both sides are open, and the LONGER side (south, 75 cm to the
-# wall) is a dead end, while the way on (north, 45 cm to the wall) is the shorter side. The
-# literal hill climber turns into the dead end; escaping needs backtracking. Otherwise as
-# paper.yaml: one corridor, 6 turns (R L L R R L), 345 cm from the start to the exit.
-# See docs/mazes.md for the route.
+# The paper's board (120 cm x 240 cm, 30 cm roads, 15 cm walls) and the paper's route
+# (R L L R R L, 345 cm), with one dead end the paper's hill climber cannot handle: where
+# the route turns east at cell (0, 2), the road straight ahead goes on north for three
+# more cells and stops. Straight ahead reads longer (about 100 cm) than the way on to the
+# east (about 75 cm), and a hill climber only decides at walls, so it drives past the
+# junction into the dead end, turns back, passes the junction again, and shuttles between
+# the dead end and the start for ever: the referee calls it a loop.
+# trees/hill_climb_backtrack.yaml turns back at the dead end and takes the side road.
 name: dead_end
 description: >-
-  The paper's board with one T-junction whose longer side is a dead end (the hill climber's
-  trap); the way on is the shorter side. 345 cm, 6 turns (R L L R R L) to an exit in the north.
+  The paper's maze with one dead end: at cell (0, 2) the longer way, straight on, is a
+  dead end three cells long; the way on is the side road to the east.
 cell_cm: 30
 wall_thickness_cm: 1.5   # a guess, as in paper.yaml
 wall_height_cm: 15
@@ -15,19 +17,19 @@ start: {heading: north}
 goal: exit
 map: |
   o---o---o   o---o
-  |       |   |   |
-  o   o---o   o   o
-  |   |       |   |
-  o   o   o---o   o
-  |   |   |       |
-  o   o   o   o   o
-  |   |   |       |
-  o   o   o---o   o
-  |   |       |   |
-  o---o---o   o   o
-  |           |   |
-  o   o---o   o   o
   |   |   |   |   |
-  o   o   o   o   o
+  o---o---o   o---o
+  |   |       |   |
+  o---o   o---o---o
+  |   |   |   |   |
+  o   o   o---o---o
+  |   |       |   |
+  o   o---o   o---o
+  |   |   |   |   |
+  o   o---o   o---o
+  |           |   |
+  o   o---o---o---o
+  |   |   |   |   |
+  o   o---o---o---o
   | S |   |   |   |
   o---o---o---o---o

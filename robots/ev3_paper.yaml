@@ -12,16 +12,21 @@ motors:
   right_port: outC
   max_speed_deg_s: 1050   # EV3 large motor: 170 rpm no-load (LEGO specification)
 
+# Geometry, chosen so that the paper's numbers work in its 30 cm roads (docs/simulator.md,
+# "Calibration"): the robot turns about the middle of its axle, so the axle sits at the
+# middle of the body (corners sweep a 9.6 cm circle) and the front sensor is set back
+# over the brick. Stopping when it reads 10 cm and backing off 5 cm then leaves the axle
+# about 4 cm short of the corner cell's centre, and the robot clears the walls as it turns.
 body:
-  length_cm: 15.0         # driving base footprint about 15 x 12 cm
-  width_cm: 12.0
-  front_cm: 9.0           # axle to the front bumper; the caster sits at the back (guess from photos)
+  length_cm: 15.0         # LEGO Education driving base footprint, about 15 x 12 cm
+  width_cm: 12.0          # across the tyres
+  front_cm: 7.5           # axle to the front bumper: the axle under the middle of the brick (choice)
   mass_kg: 0.75           # guess: brick with 6 AA cells ~0.4 kg, two large motors, three sensors, frame
 
-sensors:                  # EV3 ultrasonic sensors on inputs 1 to 3
-  front: {port: in1, x_cm: 8.0, y_cm: 0.0, heading_deg: 0}
-  left:  {port: in2, x_cm: 4.0, y_cm: 5.0, heading_deg: 90}
-  right: {port: in3, x_cm: 4.0, y_cm: -5.0, heading_deg: -90}
+sensors:                  # EV3 ultrasonic sensors on inputs 1 to 3, on a frame over the brick
+  front: {port: in1, x_cm: 4.0, y_cm: 0.0, heading_deg: 0}     # 3.5 cm behind the bumper (choice)
+  left:  {port: in2, x_cm: 2.0, y_cm: 5.0, heading_deg: 90}
+  right: {port: in3, x_cm: 2.0, y_cm: -5.0, heading_deg: -90}
 
 # Simulator models (backends/sim); the EV3 backend ignores them. Every field is optional,
 # the defaults in mazebot/profile.py are the same numbers. "guess" marks a number that no

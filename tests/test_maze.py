@@ -401,14 +401,16 @@ def test_exit_that_no_path_reaches() -> None:
     message = problem("""
         cell_cm: 30
         goal: exit
+        colour: red
         map: |
           o---o---o
           | S |
           o---o---o
         """)
     assert (
-        "bad.yaml:5:11: no path from the start (at line 5, column 5) reaches this exit" in message
+        "bad.yaml:6:11: no path from the start (at line 6, column 5) reaches this exit" in message
     )
+    assert "bad.yaml:3:1: unknown key 'colour'" in message
 
 
 def test_no_goal() -> None:
@@ -469,7 +471,10 @@ def test_the_map_must_be_a_literal_block() -> None:
           o---o---o
         """)
     assert "bad.yaml:2:6: the map must be a literal block" in message
-    assert "bad.yaml:1:1: missing 'map'" in problem("cell_cm: 30\n")
+    assert (
+        problem("cell_cm: 30\n")
+        == "bad.yaml:1:1: missing 'map' (the wall grid as a block: 'map: |')"
+    )
 
 
 def test_micromouse_text_errors_point_into_the_text(tmp_path: Path) -> None:

@@ -8,26 +8,36 @@ description: The paper's hill climber; no dead ends or loops allowed.
 params:
   stop_cm: 10       # "when the front sensor reads 10 cm, the robot stops" (paper, Sec. 3)
   backoff_cm: 5     # "it moves back a small distance" of 5 cm before deciding (paper, Sec. 3)
-  speed_cm_s: 10    # "programmed to go slowly so that it decides correctly" (paper, Sec. 4);
-                    # about 350 cm of route in about 37 s (paper, Table 1)
+  speed_cm_s: 15    # "programmed to go slowly so that it decides correctly" (paper, Sec. 4):
+                    # 15 cm/s is 30 % of the EV3's top speed and gives the paper's 37 s for
+                    # its 350 cm route (paper, Table 1; calibrated in docs/simulator.md)
   turn_deg: 90      # "turns 90 degrees toward the side with the larger distance" (paper, Sec. 3)
-  turn_speed_deg_s: 60
+  turn_speed_deg_s: 90  # one turn in about a second
+  open_for_s: 0.3   # out of the maze when every sensor reads open space this long: a turn
+                    # at a wall can lose every echo for a moment (the paper's "misread")
+  clear_cm: 15      # then drive this far to leave the maze
 
 main: HillClimb
 
 trees:
   HillClimb:
-    ReactiveFallback:
-      - OutOfMaze                        # every sensor reads open space: escaped
-      - KeepRunningUntilFailure:         # otherwise climb, one wall after another
-          SubTree: {id: ClimbStep}
+    Sequence:
+      - ReactiveFallback:
+          - OutOfMaze: {for_s: $open_for_s}  # every sensor reads open space: out
+          - KeepRunningUntilFailure:     # otherwise climb, one wall after another
+              SubTree: {id: ClimbStep}
+      - DriveDistance: {distance_cm: $clear_cm, speed_cm_s: $speed_cm_s}  # and drive clear
 
   ClimbStep:                             # one pass of the paper's loop
+    Sequence:
+      - SubTree: {id: ApproachWall}
+      - SubTree: {id: TurnTowardLarger}
+
+  ApproachWall:                          # forward to 10 cm, stop, back off 5 cm
     Sequence:
       - DriveUntil: {sensor: front, below_cm: $stop_cm, speed_cm_s: $speed_cm_s}
       - Stop
       - DriveDistance: {distance_cm: -$backoff_cm, speed_cm_s: $speed_cm_s}
-      - SubTree: {id: TurnTowardLarger}
 
   TurnTowardLarger:                      # hill climbing: the larger distance is the better state
     Fallback:

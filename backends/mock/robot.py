@@ -111,6 +111,9 @@ class MockRobot:
     def verdict(self) -> Verdict | None:
         return None  # the mock has no referee
 
+    def final_verdict(self) -> Verdict | None:
+        return None
+
     def pose(self) -> tuple[float, float, float]:
         """Dead-reckoned pose from (0, 0, 0): x, y in cm, heading in degrees in [-180, 180)."""
         heading = (self.odometry().heading_deg + 180.0) % 360.0 - 180.0

@@ -115,6 +115,9 @@ class SimRobot:
     def verdict(self) -> Verdict | None:
         return self.referee.verdict
 
+    def final_verdict(self) -> Verdict | None:
+        return self.referee.judge_end(self.now(), self.body.pose())
+
     def pose(self) -> tuple[float, float, float]:
         return self.body.pose()
 

@@ -127,6 +127,20 @@ class Referee:
                 )
         return None
 
+    def judge_end(self, time_s: float, pose: tuple[float, float, float]) -> Verdict:
+        """The tree has ended the run: escaped if the robot is out, else a false exit."""
+        if self.verdict is not None:
+            return self.verdict
+        x, y, heading_deg = pose
+        where = {"x_cm": round(x, 2), "y_cm": round(y, 2), "heading_deg": round(heading_deg, 1)}
+        if self.maze.is_escaped(x, y):
+            return self._end("escaped", time_s, where, f"escaped after {self.turns} turns")
+        cell = self.maze.cell_of(x, y)
+        return self._fail(
+            "false_exit", time_s, {**where, "cell": list(cell) if cell else None},
+            f"the tree stopped, taking the robot to be out, in cell {cell}",
+        )
+
     def _count_turns(self, heading_deg: float) -> None:
         r = self.rules
         step = angle_diff(heading_deg, self._last_deg)

@@ -38,13 +38,8 @@ class Ultrasonic:
         self.rng = rng
         n = model.rays
         offsets = [0.0] if n == 1 else [model.cone_deg * (i / (n - 1) - 0.5) for i in range(n)]
-        self.rays = [
-            (
-                math.cos(math.radians(mount.heading_deg + a)),
-                math.sin(math.radians(mount.heading_deg + a)),
-            )
-            for a in offsets
-        ]  # unit vectors in the robot frame
+        angles = [math.radians(mount.heading_deg + a) for a in offsets]
+        self.rays = [(math.cos(a), math.sin(a)) for a in angles]  # unit vectors, robot frame
         self._min_cos_incidence = math.cos(math.radians(model.max_incidence_deg))
         self.reading = NOTHING_IN_RANGE_CM
 

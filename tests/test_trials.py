@@ -1,0 +1,302 @@
+"""`mazebot trials`: seeded trials in parallel, their statistics, the table and the JSON."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from concurrent.futures import Future
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import mazebot.trials as trials
+from mazebot.errors import MazebotError
+from mazebot.registry import default_registry
+from mazebot.session import RunSettings
+from mazebot.stats import Spread, wilson_interval
+from mazebot.trials import (
+    TrialRow,
+    format_table,
+    ordinal,
+    rows_from_json,
+    run_trials,
+    summarise,
+    to_json,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+TREE = str(ROOT / "trees" / "hill_climb.yaml")
+PAPER_MAZE = str(ROOT / "mazes" / "paper.yaml")
+MOCK = RunSettings(tree=TREE, backend="mock")
+
+# One right turn, then a corridor with no wall ahead: DriveUntil times out (60 s), the tree
+# fails while the robot works on its 2nd turn.
+NO_WALL = """\
+description: One right turn, then a corridor with no wall ahead.
+segments:
+  - sensors: {front: {start_cm: 60}, left: 12, right: 60}
+  - sensors: {front: 255, left: 12, right: 12}
+"""
+
+
+@pytest.fixture
+def no_wall(tmp_path: Path) -> RunSettings:
+    path = tmp_path / "no_wall.yaml"
+    path.write_text(NO_WALL, encoding="utf-8")
+    return replace(MOCK, scenario=str(path))
+
+
+def row(outcome: str = "escaped", **fields: object) -> TrialRow:
+    values: dict = dict(maze="m", trial=1, seed=0, outcome=outcome, reason="", time_s=30.0)
+    values |= dict(turns=6, distance_cm=350.0, failed_at_turn=None) | fields
+    return TrialRow(**values)
+
+
+# -- running
+
+
+def test_rows_are_ordered_by_maze_then_trial_and_seeded() -> None:
+    mazes = [PAPER_MAZE, str(ROOT / "mazes" / "dead_end.yaml")]  # the mock ignores the maze
+    rows = run_trials(MOCK, mazes, n=3, seed=7, progress=False)
+    assert [(r.maze, r.trial, r.seed) for r in rows] == [
+        (maze, i, 7 + i - 1) for maze in mazes for i in (1, 2, 3)
+    ]
+    assert {r.outcome for r in rows} == {"escaped"}
+    assert all(r.turns == 6 and r.failed_at_turn is None for r in rows)
+
+
+def test_parallel_rows_equal_in_process_rows(no_wall: RunSettings) -> None:
+    one = run_trials(no_wall, [None], n=3, seed=3, jobs=1, progress=False)
+    two = run_trials(no_wall, [None], n=3, seed=3, jobs=2, progress=False)
+    assert one == two
+    assert [r.trial for r in two] == [1, 2, 3]
+    assert all(r.maze == no_wall.scenario for r in two)  # no maze: the scenario names the rows
+
+
+@pytest.mark.skipif("sim" not in default_registry().backends, reason="no sim backend")
+def test_sim_trials_depend_on_the_seed_only() -> None:
+    base = RunSettings(tree=TREE, backend="sim", preset="paper")
+    one = run_trials(base, [PAPER_MAZE], n=4, seed=0, jobs=1, progress=False)
+    two = run_trials(base, [PAPER_MAZE], n=4, seed=0, jobs=2, progress=False)
+    assert one == two
+    assert len({(r.time_s, r.distance_cm) for r in one}) > 1  # the seeds make a difference
+    later = run_trials(base, [PAPER_MAZE], n=2, seed=2, progress=False)
+    assert [replace(r, trial=r.trial + 2) for r in later] == one[2:]  # same seed, same row
+
+
+def test_bad_tree_is_rejected_once_before_any_trial(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    tree = tmp_path / "bad.yaml"
+    tree.write_text("main: T\ntrees:\n  T:\n    DriveUntill: {below_cm: 10}\n", encoding="utf-8")
+    started: list[object] = []
+    monkeypatch.setattr(trials, "run", started.append)
+    monkeypatch.setattr(trials, "ProcessPoolExecutor", lambda *a, **k: started.append(a))
+    for jobs in (1, 2):
+        with pytest.raises(MazebotError, match="DriveUntil"):
+            run_trials(replace(MOCK, tree=str(tree)), [None], n=5, jobs=jobs, progress=False)
+    assert started == []
+
+
+@pytest.mark.parametrize(
+    ("mazes", "settings", "message"),
+    [
+        (["nowhere.yaml"], {}, "no such maze file"),
+        ([None], {"scenario": "nowhere.yaml"}, "nowhere.yaml"),
+        ([None], {"backend": "mocck"}, "did you mean 'mock'"),
+        ([None], {"preset": "papr"}, "did you mean 'paper'"),
+    ],
+)
+def test_bad_inputs_raise_before_any_trial(
+    mazes: list[str | None], settings: dict, message: str
+) -> None:
+    with pytest.raises(MazebotError, match=message):
+        run_trials(replace(MOCK, **settings), mazes, n=2, jobs=2, progress=False)
+
+
+@pytest.mark.parametrize(("n", "jobs"), [(0, 1), (2, -1)])
+def test_bad_counts_are_rejected(n: int, jobs: int) -> None:
+    with pytest.raises(MazebotError, match="at least 1|0 \\(one per CPU\\)"):
+        run_trials(MOCK, [None], n=n, jobs=jobs, progress=False)
+
+
+def test_a_crash_gives_an_error_row_and_the_others_go_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = trials.run
+
+    def flaky(settings: RunSettings) -> object:
+        if settings.seed == 1:
+            raise ZeroDivisionError("float division by zero")
+        return real(settings)
+
+    monkeypatch.setattr(trials, "run", flaky)
+    rows = run_trials(MOCK, [None], n=3, progress=False)
+    assert [r.outcome for r in rows] == ["escaped", "error", "escaped"]
+    assert rows[1].reason.startswith("ZeroDivisionError: float division by zero (at test_trials.py:")
+    assert summarise(rows)[0].failures == {"error": 1}
+
+
+def test_a_dead_worker_gives_an_error_row() -> None:
+    future: Future[TrialRow] = Future()
+    future.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+    trial = trials._Trial(replace(MOCK, seed=4), "m", 5)
+    dead = trials._result(future, trial)
+    assert (dead.outcome, dead.trial, dead.seed) == ("error", 5, 4)
+    assert "worker process failed: BrokenProcessPool" in dead.reason
+
+
+def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) -> None:
+    script = tmp_path / "many.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            from mazebot.session import RunSettings
+            from mazebot.trials import TrialsInterrupted, run_trials
+
+            if __name__ == "__main__":
+                try:
+                    run_trials(RunSettings(tree={TREE!r}, backend="mock"), [None], n=10000, jobs=2)
+                except TrialsInterrupted as stop:
+                    print(len(stop.rows), {{r.outcome for r in stop.rows}})
+                    raise SystemExit(130)
+            """
+        ),
+        encoding="utf-8",
+    )
+    child = subprocess.Popen(
+        [sys.executable, str(script)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's Ctrl-C reaches it
+    )
+    time.sleep(1.5)
+    os.killpg(child.pid, signal.SIGINT)
+    out, err = child.communicate(timeout=20)
+    assert child.returncode == 130, err
+    assert out.strip().endswith("{'escaped'}")
+    assert "Traceback" not in err
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(capfd: pytest.CaptureFixture[str]) -> None:
+    run_trials(MOCK, [None], n=1, progress=True)
+    assert capfd.readouterr().err == ""
+
+
+# -- statistics
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "low", "high"),
+    [
+        (8, 10, 0.4902, 0.9433),
+        (5, 10, 0.2366, 0.7634),
+        (81, 263, 0.2553, 0.3662),  # Newcombe (1998), Stat. Med. 17, 857, method 3
+        (0, 10, 0.0, 0.2775),
+        (10, 10, 0.7225, 1.0),
+        (1, 1, 0.2065, 1.0),
+    ],
+)
+def test_wilson_interval_known_values(k: int, n: int, low: float, high: float) -> None:
+    assert wilson_interval(k, n) == pytest.approx((low, high), abs=5e-5)
+
+
+def test_wilson_interval_edges() -> None:
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    assert wilson_interval(0, 20)[0] == 0.0 and wilson_interval(20, 20)[1] == 1.0
+    low, high = wilson_interval(3, 17)
+    mirror = wilson_interval(14, 17)
+    assert (low, high) == pytest.approx((1 - mirror[1], 1 - mirror[0]))
+    with pytest.raises(ValueError):
+        wilson_interval(11, 10)
+
+
+def test_spread() -> None:
+    assert Spread.of([]) is None
+    assert Spread.of([2.0]) == Spread(1, 2.0, None, 2.0, 2.0)
+    spread = Spread.of([35, 37, 39])
+    assert spread == Spread(3, 37.0, 2.0, 35.0, 39.0)
+
+
+def test_summary_counts_failure_reasons_and_spreads_over_escapes() -> None:
+    rows = [
+        row(time_s=36.0, turns=6, distance_cm=340.0),
+        row("collision", trial=2, failed_at_turn=2, time_s=5.0),
+        row(time_s=38.0, turns=6, distance_cm=360.0, trial=3),
+        row("stuck", trial=4),
+        row("collision", trial=5),
+        row(maze="other", outcome="error"),
+    ]
+    first, other = summarise(rows)
+    assert (first.maze, first.n, first.successes, first.success_rate) == ("m", 5, 2, 0.4)
+    assert first.interval == wilson_interval(2, 5)
+    assert first.failures == {"collision": 2, "stuck": 1}
+    assert list(first.failures) == ["collision", "stuck"]  # most frequent first
+    assert first.time_s == Spread(2, 37.0, pytest.approx(2**0.5), 36.0, 38.0)
+    assert first.distance_cm is not None and first.distance_cm.mean == 350.0
+    assert (other.n, other.successes, other.time_s, other.failures) == (1, 0, None, {"error": 1})
+
+
+def test_failing_scenario_summary(no_wall: RunSettings) -> None:
+    rows = run_trials(no_wall, [None], n=2, progress=False)
+    assert {(r.outcome, r.turns, r.failed_at_turn) for r in rows} == {("failed", 1, 2)}
+    (summary,) = summarise(rows)
+    assert (summary.successes, summary.failures, summary.time_s) == (0, {"failed": 2}, None)
+
+
+# -- output
+
+
+def test_ordinal() -> None:
+    assert [ordinal(n) for n in (1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 101, 111, 112)] == [
+        "1st", "2nd", "3rd", "4th", "11th", "12th", "13th",
+        "21st", "22nd", "23rd", "101st", "111th", "112th",
+    ]  # fmt: skip
+
+
+def test_table_in_the_shape_of_the_papers(no_wall: RunSettings) -> None:
+    rows = run_trials(no_wall, [None], n=1, progress=False)
+    rows += run_trials(MOCK, [PAPER_MAZE], n=2, progress=False)
+    text = format_table(rows, summarise(rows))
+    lines = text.splitlines()
+    assert [c.strip() for c in lines[2].split("|")[1:5]] == ["Trial", "Result", "Time", "Remarks"]
+    failed = next(line for line in lines if "| failed " in line)
+    assert [c.strip() for c in failed.split("|")[1:4]] == ["1", "failed", "-"]
+    assert "failed at 2nd turn: the tree failed at DriveUntil" in failed
+    assert "escaped: 0 of 1 (0%; 95% Wilson interval 0.0% to 79.3%)" in text
+    assert "failures: failed 1" in text
+    success = next(line for line in lines if "| success " in line)
+    assert [c.strip() for c in success.split("|")[1:5]] == ["1", "success", "33.8 s", "-"]
+    assert "escape time: 33.8 ± 0.0 s (min 33.8 s, max 33.8 s)" in text
+    assert "turns: 6.0 ± 0.0 (min 6, max 6)" in text
+
+
+def test_table_keeps_the_referees_turn_and_cuts_at_max_rows() -> None:
+    rows = [
+        row("collision", trial=1, failed_at_turn=4, reason="failed at 4th turn: collision"),
+        *(row(trial=i) for i in range(2, 6)),
+    ]
+    text = format_table(rows, summarise(rows), max_rows=3)
+    assert "| failed at 4th turn: collision |" in text.replace("  ", "")
+    assert "failed at 4th turn: failed at" not in text
+    assert "2 more trials" in text and "|     4 |" not in text
+
+
+def test_json_round_trip(no_wall: RunSettings) -> None:
+    rows = run_trials(no_wall, [None], n=2, progress=False)
+    rows += run_trials(MOCK, [PAPER_MAZE], n=2, progress=False)
+    summaries = summarise(rows)
+    text = to_json(rows, summaries)
+    data = json.loads(text)
+    assert len(data["trials"]) == 4 and len(data["summary"]) == 2
+    assert data["summary"][1]["interval"] == list(wilson_interval(2, 2))
+    assert data["summary"][0]["time_s"] is None
+    assert rows_from_json(text) == rows
+    assert summarise(rows_from_json(text)) == summaries
