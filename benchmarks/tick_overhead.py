@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import py_trees
+from bare import paper_shape, trivial_hill_climb
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
@@ -41,122 +42,25 @@ def from_yaml() -> Behaviour:
 
 def by_hand_with_mazebot_leaves() -> Behaviour:
     def turn(angle: float) -> Behaviour:
-        return Turn("Turn", {"angle_deg": angle, "speed_deg_s": 60.0, "timeout_s": 20.0})
+        return Turn("Turn", {"angle_deg": angle, "speed_deg_s": 90.0, "timeout_s": 20.0})
 
-    climb = py_trees.composites.Sequence(
-        "ClimbStep",
-        True,
-        [
-            DriveUntil("DriveUntil", {"sensor": "front", "below_cm": 10.0, "speed_cm_s": 10.0, "timeout_s": 60.0}),
-            Stop("Stop", {}),
-            DriveDistance("DriveDistance", {"distance_cm": -5.0, "speed_cm_s": 10.0, "timeout_s": 30.0}),
-            py_trees.composites.Selector(
-                "TurnTowardLarger",
-                True,
-                [
-                    py_trees.composites.Sequence(
-                        "Sequence",
-                        True,
-                        [SensorGreater("SensorGreater", {"sensor": "left", "other": "right", "margin_cm": 0.0}), turn(90.0)],
-                    ),
-                    turn(-90.0),
-                ],
-            ),
-        ],
-    )
-    return py_trees.composites.Selector(
-        "HillClimb",
-        False,
-        [OutOfMaze("OutOfMaze", {"open_cm": 255.0}), py_trees.decorators.SuccessIsRunning("Keep", climb)],
-    )
+    def drive(cm: float) -> Behaviour:
+        return DriveDistance(
+            "DriveDistance", {"distance_cm": cm, "speed_cm_s": 15.0, "timeout_s": 30.0}
+        )
 
-
-class Trivial(Behaviour):
-    """A hand-written leaf: reads the robot directly, no ports, no timeout, no checks."""
-
-    def setup(self, **kwargs: object) -> None:
-        self.robot: MockRobot = kwargs["robot"]  # type: ignore[assignment]
-
-
-class TrivialOpen(Trivial):
-    def update(self) -> Status:
-        d = self.robot.distance_cm
-        return Status.SUCCESS if d("front") >= 255 and d("left") >= 255 and d("right") >= 255 else Status.FAILURE
-
-
-class TrivialDrive(Trivial):
-    def update(self) -> Status:
-        if self.robot.distance_cm("front") < 10.0:
-            self.robot.stop()
-            return Status.SUCCESS
-        self.robot.set_wheel_speeds(*KIN.wheel_speeds(10.0))
-        return Status.RUNNING
-
-
-class TrivialStop(Trivial):
-    def update(self) -> Status:
-        self.robot.stop()
-        return Status.SUCCESS
-
-
-class TrivialBack(Trivial):
-    def initialise(self) -> None:
-        self.start = KIN.travelled_cm(*self.robot.wheel_positions())
-
-    def update(self) -> Status:
-        if self.start - KIN.travelled_cm(*self.robot.wheel_positions()) >= 4.9:
-            self.robot.stop()
-            return Status.SUCCESS
-        self.robot.set_wheel_speeds(*KIN.wheel_speeds(-10.0))
-        return Status.RUNNING
-
-
-class TrivialGreater(Trivial):
-    def update(self) -> Status:
-        left, right = self.robot.distance_cm("left"), self.robot.distance_cm("right")
-        return Status.SUCCESS if left > right else Status.FAILURE
-
-
-class TrivialTurn(Trivial):
-    def __init__(self, name: str, angle: float) -> None:
-        super().__init__(name)
-        self.angle = angle
-
-    def initialise(self) -> None:
-        self.start = self.robot.wheel_positions()
-
-    def update(self) -> Status:
-        left, right = self.robot.wheel_positions()
-        turned = KIN.heading_change_deg(left - self.start[0], right - self.start[1])
-        if abs(turned) >= abs(self.angle) - 0.1:
-            self.robot.stop()
-            return Status.SUCCESS
-        self.robot.set_wheel_speeds(*KIN.wheel_speeds(0.0, 60.0 if self.angle > 0 else -60.0))
-        return Status.RUNNING
-
-
-def by_hand_with_trivial_leaves() -> Behaviour:
-    climb = py_trees.composites.Sequence(
-        "ClimbStep",
-        True,
-        [
-            TrivialDrive("DriveUntil"),
-            TrivialStop("Stop"),
-            TrivialBack("DriveDistance"),
-            py_trees.composites.Selector(
-                "TurnTowardLarger",
-                True,
-                [
-                    py_trees.composites.Sequence(
-                        "Sequence", True, [TrivialGreater("SensorGreater"), TrivialTurn("Turn", 90.0)]
-                    ),
-                    TrivialTurn("Turn", -90.0),
-                ],
-            ),
-        ],
-    )
-    return py_trees.composites.Selector(
-        "HillClimb", False, [TrivialOpen("OutOfMaze"), py_trees.decorators.SuccessIsRunning("Keep", climb)]
+    return paper_shape(
+        OutOfMaze("OutOfMaze", {"open_cm": 255.0, "for_s": 0.3}),
+        DriveUntil(
+            "DriveUntil",
+            {"sensor": "front", "below_cm": 10.0, "speed_cm_s": 15.0, "timeout_s": 60.0},
+        ),
+        Stop("Stop", {}),
+        drive(-5.0),
+        SensorGreater("SensorGreater", {"sensor": "left", "other": "right", "margin_cm": 0.0}),
+        turn(90.0),
+        turn(-90.0),
+        drive(15.0),
     )
 
 
@@ -173,8 +77,8 @@ class Bench:
             self.ctx.blackboard.close()
         self.robot = MockRobot(PROFILE, load_scenario(DEFAULT_SCENARIO, PROFILE.sensor_names))
         self.ctx = RunContext(self.robot, KIN, RunBlackboard(()))
-        self.tree = py_trees.trees.BehaviourTree(self.build())
-        self.tree.setup(ctx=self.ctx, robot=self.robot)
+        self.root = self.build()
+        py_trees.trees.setup(self.root, ctx=self.ctx, robot=self.robot, kin=KIN)
 
     def ticks(self, n: int) -> float:
         """Seconds spent in n ticks (the robot's simulated time runs outside the clock)."""
@@ -183,9 +87,9 @@ class Bench:
         for _ in range(n):
             self.ctx.new_tick()
             start = time.perf_counter()
-            self.tree.tick()
+            self.root.tick_once()
             spent += time.perf_counter() - start
-            if self.tree.root.status != Status.RUNNING:
+            if self.root.status != Status.RUNNING:
                 self.reset()
             else:
                 self.robot.advance(self.robot.now() + TICK_S)
@@ -200,7 +104,7 @@ def main() -> None:
     benches = {
         "yaml": Bench(from_yaml),
         "hand, mazebot leaves": Bench(by_hand_with_mazebot_leaves),
-        "hand, trivial leaves": Bench(by_hand_with_trivial_leaves),
+        "hand, trivial leaves": Bench(trivial_hill_climb),
     }
     times: dict[str, list[float]] = {name: [] for name in benches}
     for _ in range(args.rounds):
@@ -209,8 +113,12 @@ def main() -> None:
     med = {name: statistics.median(t) for name, t in times.items()}
     per_tick = {name: 1e6 * m / args.ticks for name, m in med.items()}
     for name, micro in per_tick.items():
-        print(f"{name:<22} {micro:7.1f} us/tick (median of {args.rounds} rounds of {args.ticks} ticks)")
-    print(f"yaml/hand (same leaves)    = {med['yaml'] / med['hand, mazebot leaves']:.3f}   target <= 1.05")
+        print(
+            f"{name:<22} {micro:7.1f} us/tick (median of {args.rounds} rounds of {args.ticks} ticks)"
+        )
+    print(
+        f"yaml/hand (same leaves)    = {med['yaml'] / med['hand, mazebot leaves']:.3f}   target <= 1.05"
+    )
     print(f"yaml/hand (trivial leaves) = {med['yaml'] / med['hand, trivial leaves']:.3f}")
 
 

@@ -41,8 +41,30 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("tree", help="tree file, e.g. trees/hill_climb.yaml")
     _add_run_options(run)
     run.add_argument("--trace", metavar="FILE", help="write one JSON line a tick to FILE")
+    run.add_argument(
+        "--plot", metavar="FILE", help="draw the run (maze, path, rays, turns) to FILE"
+    )
+    run.add_argument("--gif", metavar="FILE", help="animate the run to FILE")
     run.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
     run.set_defaults(command=_run)
+
+    trials = sub.add_parser(
+        "trials", help="N seeded trials per maze, summed up like the paper's Table 1"
+    )
+    trials.add_argument("tree")
+    _add_run_options(trials, mazes=True)
+    trials.add_argument(
+        "-n", "--trials", dest="n", type=int, required=True, metavar="N", help="trials per maze"
+    )
+    trials.add_argument(
+        "-j", "--jobs", type=int, default=1, metavar="N", help="worker processes (0: one per CPU)"
+    )
+    trials.add_argument("--max-rows", type=int, metavar="N", help="list at most N trials per maze")
+    trials.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    trials.add_argument(
+        "--json", action="store_true", help="print every trial and the summary as JSON"
+    )
+    trials.set_defaults(command=_trials)
 
     validate = sub.add_parser("validate", help="check tree, maze and robot files without running")
     validate.add_argument("files", nargs="+", metavar="FILE")
@@ -69,13 +91,25 @@ def _parser() -> argparse.ArgumentParser:
 EXPORT_FORMATS = ("ascii", "dot", "svg", "png", "mermaid", "btcpp-xml")
 
 
-def _add_run_options(parser: argparse.ArgumentParser) -> None:
+def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> None:
     from mazebot.project import DEFAULT_ROBOT
 
     parser.add_argument("--backend", default="sim", help="mock, sim or ev3 (default: sim)")
-    parser.add_argument(
-        "--maze", metavar="FILE", help="maze file for the sim (default: mazes/paper.yaml)"
-    )
+    if mazes:
+        parser.add_argument(
+            "--maze",
+            dest="mazes",
+            action="extend",
+            nargs="+",
+            default=[],
+            metavar="FILE",
+            help="maze files, N trials on each (default: mazes/paper.yaml)",
+        )
+        parser.set_defaults(maze=None)
+    else:
+        parser.add_argument(
+            "--maze", metavar="FILE", help="maze file for the sim (default: mazes/paper.yaml)"
+        )
     parser.add_argument("--robot", metavar="FILE", default=str(DEFAULT_ROBOT), help="robot profile")
     parser.add_argument("--scenario", metavar="FILE", help="script of sensor readings for the mock")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the simulation")
@@ -128,14 +162,51 @@ def _settings(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 def _run(args: argparse.Namespace) -> int:
+    import tempfile
+
     from mazebot.session import run
 
-    outcome = run(_settings(args))
-    if args.json:
-        print(outcome.to_json())
-    else:
-        _print_outcome(outcome)
+    with tempfile.TemporaryDirectory() as scratch:
+        if (args.plot or args.gif) and not args.trace:
+            args.trace = str(Path(scratch) / "run.jsonl")  # the pictures are drawn from a trace
+        outcome = run(_settings(args))
+        if args.json:
+            print(outcome.to_json())
+        else:
+            _print_outcome(outcome)
+        if args.plot:
+            from mazebot.plot import plot_run
+
+            plot_run(args.trace, args.plot)
+        if args.gif:
+            from mazebot.animate import animate_run
+
+            animate_run(args.trace, args.gif)
     return outcome.exit_code
+
+
+def _trials(args: argparse.Namespace) -> int:
+    from mazebot.trials import TrialsInterrupted, format_table, run_trials, summarise, to_json
+
+    try:
+        rows = run_trials(
+            _settings(args),
+            args.mazes or [None],
+            args.n,
+            seed=args.seed,
+            jobs=args.jobs,
+            progress=not args.no_progress,
+        )
+        code = 1 if any(row.outcome == "error" for row in rows) else 0
+    except TrialsInterrupted as stop:
+        rows, code = stop.rows, 130
+    summaries = summarise(rows)
+    print(
+        to_json(rows, summaries)
+        if args.json
+        else format_table(rows, summaries, args.max_rows).rstrip()
+    )
+    return code
 
 
 def _print_outcome(outcome: Outcome) -> None:

@@ -324,4 +324,7 @@ class _Compiler:
         prefix = "" if values.get("_autoremap") else f"{tree_id}{self.instances}_"
         inner = _Scope(names, scope, prefix)
         root = self.source.trees[tree_id]
-        return self._build(root, inner, [*stack, tree_id], node.name or tree_id)
+        behaviour = self._build(root, inner, [*stack, tree_id], tree_id)
+        if behaviour is not None and node.name:
+            behaviour.name = node.name  # the instance's name wins over its definition's
+        return behaviour

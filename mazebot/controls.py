@@ -29,9 +29,9 @@ class Parallel(py_trees.composites.Parallel):
         self, name: str, children: list[Behaviour], success_count: int, failure_count: int
     ):
         super().__init__(name, py_trees.common.ParallelPolicy.SuccessOnAll(), children)
-        n = len(children)
-        self.success_count = n if success_count < 0 else success_count
-        self.failure_count = n if failure_count < 0 else failure_count
+        n = len(children)  # as in BehaviorTree.CPP, -1 is all children, -2 all but one ...
+        self.success_count = max(n + success_count + 1, 0) if success_count < 0 else success_count
+        self.failure_count = max(n + failure_count + 1, 0) if failure_count < 0 else failure_count
 
     def tick(self) -> Iterator[Behaviour]:
         if self.status != Status.RUNNING:

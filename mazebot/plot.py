@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -35,8 +36,7 @@ TURNING_NODES = frozenset({"Turn"})
 """Node types that turn the robot: each start is a numbered turn (and a decision point)."""
 
 NO_ECHO_CM = 15.0
-"""How long a ray is drawn (dashed) when its sensor reads 255, nothing in range."""
-MARGIN_CM = 12.0
+"""How long a ray is drawn (dotted, dashed in a GIF) when its sensor reads 255: no echo."""
 SENSOR_COLOURS = {"front": "#d62728", "left": "#1f77b4", "right": "#ff7f0e"}
 OTHER_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf")
 WALL_COLOUR = "#222222"
@@ -54,7 +54,7 @@ class Run:
     maze: Maze | None
     profile: RobotProfile
 
-    @property
+    @cached_property
     def poses(self) -> list[PoseTuple]:
         return [(p[0], p[1], p[2]) for p in (tick["pose"] for tick in self.ticks)]
 
@@ -244,7 +244,7 @@ def run_figure(
 
     run = load_run(trace_path, maze, profile)
     x0, y0, x1, y1 = world_bounds(run)
-    fig = Figure(figsize=_figure_size((x1 - x0) / (y1 - y0)), dpi=100, layout="constrained")
+    fig = Figure(figsize=_figure_size((x1 - x0) / (y1 - y0)), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     ax.set(aspect="equal", xlim=(x0, x1), ylim=(y0, y1), xlabel="x (cm)", ylabel="y (cm)")
@@ -312,12 +312,25 @@ def _draw_rays(ax: Axes, run: Run) -> list[Artist]:
     ]
 
 
-def _draw_turns(ax: Axes, run: Run) -> None:
-    """The number of each turn (1, 2, 3...) in a circle where it started."""
+def turn_labels(run: Run, near_cm: float = 5.0) -> list[tuple[Point, str]]:
+    """Where each turn started and its number (1, 2, 3...); turns that start within near_cm
+    of the one before share a label: '2, 3'."""
+    labels: list[tuple[Point, list[int]]] = []
     for number, i in enumerate(turn_starts(run.header, run.ticks), start=1):
+        place = run.poses[i][:2]
+        if labels and math.dist(labels[-1][0], place) < near_cm:
+            labels[-1][1].append(number)
+        else:
+            labels.append((place, [number]))
+    return [(place, ", ".join(map(str, numbers))) for place, numbers in labels]
+
+
+def _draw_turns(ax: Axes, run: Run) -> None:
+    """The turn numbers in circles where the turns started."""
+    for place, text in turn_labels(run):
         ax.annotate(
-            str(number),
-            run.poses[i][:2],
+            text,
+            place,
             xytext=(-14, 10),
             textcoords="offset points",
             fontsize=9,
@@ -325,7 +338,12 @@ def _draw_turns(ax: Axes, run: Run) -> None:
             ha="center",
             va="center",
             zorder=6,
-            bbox={"boxstyle": "circle,pad=0.25", "fc": "white", "ec": "#444444", "lw": 0.8},
+            bbox={
+                "boxstyle": "circle,pad=0.25" if len(text) == 1 else "round,pad=0.3",
+                "fc": "white",
+                "ec": "#444444",
+                "lw": 0.8,
+            },
         )
 
 

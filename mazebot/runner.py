@@ -51,20 +51,19 @@ class Runner:
 
     def run(self) -> Outcome:
         """Tick until something ends the run; the outcome says what."""
-        bt = py_trees.trees.BehaviourTree(self.tree.root)
         try:
             with self._signals():
-                bt.setup(ctx=self.ctx)
+                py_trees.trees.setup(self.tree.root, ctx=self.ctx)
                 self._write_header()
-                outcome = self._loop(bt)
+                outcome = self._loop()
         finally:
             self._shutdown()
         if self.trace:
             self.trace.write({"outcome": outcome.as_dict()})
         return outcome
 
-    def _loop(self, bt: py_trees.trees.BehaviourTree) -> Outcome:
-        robot, ctx = self.robot, self.ctx
+    def _loop(self) -> Outcome:
+        robot, ctx, tick = self.robot, self.ctx, self.tree.root.tick_once
         start = robot.now()
         deadline = start
         ticks = 0
@@ -72,7 +71,7 @@ class Runner:
         last_travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
         while True:
             ctx.new_tick()
-            bt.tick()
+            tick()
             ticks += 1
             travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
             distance += abs(travel - last_travel)

@@ -155,9 +155,7 @@ def check(base: RunSettings, mazes: Sequence[str | None]) -> None:
     for maze in mazes:
         if maze is not None:
             load_maze(maze)  # also for backends that ignore the maze
-        options = BackendOptions(
-            profile, maze, base.scenario, base.seed, base.preset, base.address
-        )
+        options = BackendOptions(profile, maze, base.scenario, base.seed, base.preset, base.address)
         factory(options).close()
 
 
@@ -211,8 +209,9 @@ def _in_workers(
                 rows[i] = row
                 advance(row)
         except KeyboardInterrupt:
-            pool.shutdown(wait=True, cancel_futures=True)  # running trials end at their next tick
             raise TrialsInterrupted([rows[i] for i in sorted(rows)]) from None
+        finally:  # drop the trials not started; after Ctrl-C the running ones end at a tick
+            pool.shutdown(wait=True, cancel_futures=True)
     return [rows[i] for i in range(len(trials))]
 
 
@@ -358,10 +357,12 @@ def _markdown(table: list[list[str]]) -> str:
     right = (True, False, True, False)  # numbers and times to the right
 
     def line(values: list[str]) -> str:
-        padded = (v.rjust(w) if r else v.ljust(w) for v, w, r in zip(values, widths, right))
+        padded = (
+            v.rjust(w) if r else v.ljust(w) for v, w, r in zip(values, widths, right, strict=True)
+        )
         return "| " + " | ".join(padded) + " |"
 
-    rule = line(["-" * (w - 1) + ":" if r else "-" * w for w, r in zip(widths, right)])
+    rule = line(["-" * (w - 1) + ":" if r else "-" * w for w, r in zip(widths, right, strict=True)])
     return "\n".join([line(cells[0]), rule, *map(line, cells[1:])])
 
 

@@ -50,7 +50,8 @@ def test_mermaid_is_a_flowchart_with_one_edge_per_child(tree) -> None:
     lines = text.splitlines()
     assert lines[0] == "flowchart TD"
     assert sum("-->" in line for line in lines) == len(list(tree.root.iterate())) - 1
-    assert any('"HillClimb<br/><i>ReactiveFallback</i>"' in line for line in lines)
+    assert any('"HillClimb<br/><i>Sequence</i>"' in line for line in lines)
+    assert any('[["ReactiveFallback"]]' in line for line in lines)  # controls are framed
     assert any('{{"SensorGreater"}}' in line for line in lines)  # conditions are hexagons
 
 
@@ -59,9 +60,11 @@ def test_btcpp_xml_keeps_the_subtrees_and_models_the_leaves_from_their_ports(tre
     root = ET.fromstring(text.split("?>", 1)[1])
     assert root.get("BTCPP_format") == "4" and root.get("main_tree_to_execute") == "HillClimb"
     trees = {bt.get("ID"): bt for bt in root.findall("BehaviorTree")}
-    assert set(trees) == {"HillClimb", "ClimbStep", "TurnTowardLarger"}
+    assert set(trees) == {"HillClimb", "ClimbStep", "ApproachWall", "TurnTowardLarger"}
     assert trees["HillClimb"].find(".//SubTree").get("ID") == "ClimbStep"  # type: ignore[union-attr]
-    drive = trees["ClimbStep"].find(".//DriveDistance")
+    steps = [s.get("ID") for s in trees["ClimbStep"].iter("SubTree")]
+    assert steps == ["ApproachWall", "TurnTowardLarger"]
+    drive = trees["ApproachWall"].find(".//DriveDistance")
     assert drive is not None and drive.get("distance_cm") == "-5"  # -$backoff_cm, resolved
     turns = trees["TurnTowardLarger"].findall(".//Turn")
     assert [t.get("angle_deg") for t in turns] == ["90", "-90"]

@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from mazebot.compiler import CompiledTree, compile_tree, parse_overrides
@@ -261,6 +261,34 @@ def test_random_yaml_documents(
     path = workdir / "doc.yaml"
     path.write_text(text, encoding="utf-8")
     check_loads(path, text, overrides=set_, sensors=SENSORS if with_sensors else None)
+
+
+def _outcome(workdir: Path, doc: Any) -> str:
+    path = workdir / "probe.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    try:
+        compile_tree(path, sensors=SENSORS)
+    except MazebotError as error:
+        return " ".join(p.message for p in error.problems)
+    return "compiled"
+
+
+def test_the_documents_reach_deep_into_the_compiler(workdir: Path) -> None:
+    """The generator is no sieve of first-line errors: it makes trees that compile, and
+    trees whose mistakes only the later checks (blackboard, subtrees, parameters) find."""
+    wanted = {"compiled", "is read before any node writes it", "subtree cycle", "(from $"}
+    seen: set[str] = set()
+
+    @settings(
+        max_examples=200, phases=[Phase.generate], derandomize=True, database=None, deadline=None
+    )
+    @given(doc=plausible_documents)
+    def collect(doc: Any) -> None:
+        outcome = _outcome(workdir, doc)
+        seen.update(w for w in wanted if w in outcome)
+
+    collect()
+    assert seen == wanted
 
 
 @FUZZ

@@ -176,16 +176,17 @@ def test_dead_end_maze_traps_the_hill_climber() -> None:
     maze = load_maze(DEAD_END)
     route = maze.route()
     (dead_end,) = dead_ends(maze)
-    assert passages(maze) == len(reachable(maze)) - 1
+    assert passages(maze) == len(reachable(maze)) - 1  # a tree of roads: no loops
     assert route_turns(maze, route) == "RLLRRL"
     assert abs((len(route) - 1) * maze.cell_cm + maze.cell_cm / 2 - 350) <= 35
-    climb = hill_climb(maze)
+    junction = route[2]
+    assert dead_end not in route
+    # At the junction the longer way, straight on, is the dead end; the way on is the side road.
+    assert sight_cm(maze, junction, "north") > sight_cm(maze, junction, "east") >= 2 * maze.cell_cm
+    climb = hill_climb(maze)  # deciding only at walls, it drives past the junction
     assert not climb.escaped
-    assert climb.cells[-1] == dead_end
-    assert climb.turns == "RR"
-    assert climb.readings[1] == (75.0, 45.0)
-    junction = climb.cells[climb.cells.index(dead_end) - 2]
-    assert junction == route[4] and dead_end not in route
+    assert junction in climb.cells and climb.cells[-1] == dead_end
+    assert climb.turns == ""
 
 
 # Micromouse text files.

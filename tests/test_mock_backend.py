@@ -361,7 +361,7 @@ segments:
         ("segments:", "s.yaml:1:1: missing 'segments'"),
         (
             "segments: [{sensors: {front: {after_s: }}}]",
-            "s.yaml:1:39: segments[0].sensors.front: 'after_s' needs at least one",
+            "s.yaml:1:40: segments[0].sensors.front: 'after_s' needs at least one",
         ),
         ("segments: []", "s.yaml:1:11: 'segments' needs at least one segment"),
         ("segments: {a: 1}", "s.yaml:1:11: 'segments' must be a list, got a mapping"),

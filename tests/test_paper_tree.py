@@ -83,11 +83,14 @@ def test_it_stops_the_motors_when_every_sensor_reads_open_space(make_tree, make_
     assert all(robot.distance_cm(s) == 255.0 for s in robot.sensor_names)
 
 
-def test_in_open_space_from_the_start_it_does_not_move(make_tree, make_mock, run_tree) -> None:
+def test_in_open_space_from_the_start_it_only_drives_clear(make_tree, make_mock, run_tree) -> None:
     robot: MockRobot = make_mock("segments:\n  - sensors: {}\n")
     outcome = run_tree(make_tree(HILL_CLIMB), robot)
-    assert outcome.outcome == "escaped" and outcome.ticks == 1
-    assert all(c.left_deg_s == 0 and c.right_deg_s == 0 for c in robot.commands)
+    assert outcome.outcome == "escaped" and outcome.turns == 0
+    moving = [c for c in robot.commands if c.left_deg_s or c.right_deg_s]
+    assert moving and all(c.left_deg_s == c.right_deg_s > 0 for c in moving)
+    # it climbs (forward) until the open space has lasted open_for_s, then drives clear_cm
+    assert outcome.distance_cm == pytest.approx(0.3 * 15 + 15, abs=0.5)
 
 
 def test_the_paper_scenario_escapes_after_six_turns(make_tree, paper_robot, run_tree) -> None:

@@ -196,6 +196,19 @@ def test_plot_has_the_path_coloured_by_time_the_turns_and_the_outcome(route_trac
     assert ax.get_xlabel() == "x (cm)" and ax.get_ylabel() == "y (cm)"
 
 
+def test_turns_that_start_in_one_place_share_a_label(tmp_path: Path) -> None:
+    here, there = [15.0, 15.0, 90.0], [15.0, 60.0, 90.0]
+    moves = [("R---", here), ("SSR-", here), ("SSS-", here), ("SF-R", here), ("SF-S", here)]
+    moves += [("R---", there), ("SF-R", there), ("SF-S", there)]
+    ticks = [
+        {"t": k * 0.1, "readings": {}, "status": status, "pose": pose}
+        for k, (status, pose) in enumerate(moves)
+    ]
+    fig = run_figure(write_trace(tmp_path / "back.jsonl", ticks, escaped(ticks, turns=3)))
+    labels = {t.get_text(): t.xy for t in fig.axes[0].texts}  # type: ignore[attr-defined]
+    assert labels == {"1, 2": (15.0, 15.0), "3": (15.0, 60.0)}
+
+
 def test_a_failed_run_says_where_in_the_title(tmp_path: Path, paper: Maze) -> None:
     ticks = route_ticks(paper)[:200]
     outcome = {**escaped(ticks, turns=1), "outcome": "collision", "failed_at_turn": 2}
@@ -220,7 +233,7 @@ def test_plot_draws_the_walls_dark_and_the_floor_light(
 
         def brightness(x_cm: float, y_cm: float) -> int:
             px, py = ax.transData.transform((x_cm, y_cm))
-            return sum(rgb.getpixel((round(px), round(rgb.height - py))))  # type: ignore[arg-type]
+            return sum(rgb.getpixel((round(px), round(rgb.height - py))))
 
         # a quarter along every one-cell piece of wall (the rays at the corners end half way)
         for w in paper.unit_walls():
@@ -297,7 +310,7 @@ def test_gif_shows_the_walls_and_the_robot_moving(route_trace: Path, tmp_path: P
         first = gif.convert("RGB")
         gif.seek(gif.n_frames - 1)
         last = gif.convert("RGB")
-    assert sum(first.getpixel((round(wall[0]), round(wall[1])))) < 200  # type: ignore[arg-type]
+    assert sum(first.getpixel((round(wall[0]), round(wall[1])))) < 200
     robot = first.getpixel((round(middle[0]), round(middle[1])))
     assert robot == (0x9E, 0xCA, 0xE1)  # the footprint's fill
     assert last.getpixel((round(middle[0]), round(middle[1]))) != robot  # it has left

@@ -70,7 +70,7 @@ def test_time_limit_stops_the_motors_first(make_tree, recording, run_tree) -> No
     robot.tree_nodes = list(tree.root.iterate())
     outcome = run_tree(tree, robot, time_limit_s=2.0)
     assert outcome.outcome == "timeout" and outcome.judged_by == "runner"
-    assert outcome.distance_cm == pytest.approx(20.0, abs=0.6)  # 2 s at 10 cm/s
+    assert outcome.distance_cm == pytest.approx(30.0, abs=0.8)  # 2 s at 15 cm/s
     assert robot.stops[0] == ["DriveUntil"]  # stopped while the drive was still running
     assert motors_stopped_first(robot)
 
@@ -150,7 +150,7 @@ def test_the_trace_has_a_header_a_line_a_tick_and_the_outcome(
     assert first["t"] == 0.0 and last["t"] == pytest.approx(1.0)
     assert set(first["readings"]) == {"front", "left", "right"}
     assert first["readings"]["front"] == 200.0
-    assert last["readings"]["front"] == pytest.approx(190.5, abs=0.6)
+    assert last["readings"]["front"] == pytest.approx(185.0, abs=0.8)  # 1 s at 15 cm/s
     assert all(len(t["status"]) == len(header["nodes"]) for t in ticks)
     drive = [n[2] for n in header["nodes"]].index("DriveUntil")
     assert all(t["status"][drive] == "R" for t in ticks)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import statistics
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -15,7 +16,8 @@ from mazebot.maze import Maze, Pose, Wall
 from mazebot.profile import RobotProfile, load_profile
 from mazebot.robot import NOTHING_IN_RANGE_CM
 
-PROFILE = load_profile("robots/ev3_paper.yaml")
+ROOT = Path(__file__).resolve().parent.parent
+PROFILE = load_profile(ROOT / "robots" / "ev3_paper.yaml")
 FRONT_X = PROFILE.sensors["front"].x_cm  # the front sensor sits this far ahead of the axle
 FACE = 100 - 0.75  # the near face of a 1.5 cm wall along x = 100
 
@@ -72,7 +74,9 @@ def test_a_wall_met_too_obliquely_gives_no_echo(heading: float, echo: bool) -> N
 
 
 def test_closer_than_the_minimum_reads_the_minimum() -> None:
-    robot = SimRobot(QUIET, one_wall(70, 0, 0))
+    front = replace(QUIET.sensors["front"], x_cm=QUIET.body.front_cm - 1.0)
+    bumper = replace(QUIET, sensors={**QUIET.sensors, "front": front})
+    robot = SimRobot(bumper, one_wall(70, 0, 0))
     robot.set_wheel_speeds(300, 300)
     robot.advance(3.0)  # pressed against the wall: the sensor is 1 cm behind the bumper
     assert robot.distance_cm("front") == QUIET.ultrasonic_model.min_range_cm

@@ -318,6 +318,8 @@ trees:
         (2, 2, "left", "right", Status.FAILURE, {"left", "right"}),  # 2 successes out of reach
         (-1, -1, "left", "right", Status.FAILURE, {"left", "right"}),
         (1, -1, "right", "right", Status.FAILURE, {"right"}),  # all failed
+        (-2, 1, "left", "right", Status.SUCCESS, {"left"}),  # -2: all but one, as in BT.CPP
+        (1, -2, "right", "left", Status.FAILURE, {"right"}),
     ],
 )
 def test_parallel_counts_successes_and_failures_child_by_child(
@@ -781,15 +783,18 @@ def test_private_entries_of_two_instances_do_not_collide(ticker, compile_text, p
               SubTree: {id: FrontCloser, name: than_right, side: right}
       FrontCloser:               # succeed when the front reads closer than `side`
         Sequence:
-          - ReadSensor: {sensor: "{side}", value: "{side_cm}"}
-          - SensorBelow: {sensor: front, cm: "{side_cm}"}
+          name: front_closer
+          children:
+            - ReadSensor: {sensor: "{side}", value: "{side_cm}"}
+            - SensorBelow: {sensor: front, cm: "{side_cm}"}
     """
     t = ticker(text, mock(profile, front=30, left=40, right=20))
     assert t.tick() == Status.SUCCESS  # 30 < 40, and not 30 < 20
     private = sorted(t.tree.keys)
     assert len(private) == 2 and "side_cm" not in private
     assert sorted(t.blackboard.get(k) for k in private) == [20.0, 40.0]
-    assert {"than_left", "than_right"} <= {n.name for n in t.tree.root.iterate()}
+    names = {n.name for n in t.tree.root.iterate()}
+    assert {"than_left", "than_right"} <= names and "front_closer" not in names  # the instances'
     # the parent cannot see them
     reading = text.replace("side: right}", "side: right}\n          - SensorBelow: {cm: {side_cm}}")
     assert "blackboard entry 'side_cm' is read before any node writes it" in problems(

@@ -123,7 +123,7 @@ def test_bad_inputs_raise_before_any_trial(
 
 @pytest.mark.parametrize(("n", "jobs"), [(0, 1), (2, -1)])
 def test_bad_counts_are_rejected(n: int, jobs: int) -> None:
-    with pytest.raises(MazebotError, match="at least 1|0 \\(one per CPU\\)"):
+    with pytest.raises(MazebotError, match=r"at least 1|0 \(one per CPU\)"):
         run_trials(MOCK, [None], n=n, jobs=jobs, progress=False)
 
 
@@ -138,7 +138,9 @@ def test_a_crash_gives_an_error_row_and_the_others_go_on(monkeypatch: pytest.Mon
     monkeypatch.setattr(trials, "run", flaky)
     rows = run_trials(MOCK, [None], n=3, progress=False)
     assert [r.outcome for r in rows] == ["escaped", "error", "escaped"]
-    assert rows[1].reason.startswith("ZeroDivisionError: float division by zero (at test_trials.py:")
+    assert rows[1].reason.startswith(
+        "ZeroDivisionError: float division by zero (at test_trials.py:"
+    )
     assert summarise(rows)[0].failures == {"error": 1}
 
 
@@ -239,7 +241,13 @@ def test_summary_counts_failure_reasons_and_spreads_over_escapes() -> None:
     assert first.interval == wilson_interval(2, 5)
     assert first.failures == {"collision": 2, "stuck": 1}
     assert list(first.failures) == ["collision", "stuck"]  # most frequent first
-    assert first.time_s == Spread(2, 37.0, pytest.approx(2**0.5), 36.0, 38.0)
+    assert first.time_s is not None and first.time_s.sd == pytest.approx(2**0.5)
+    assert (first.time_s.n, first.time_s.mean, first.time_s.min, first.time_s.max) == (
+        2,
+        37,
+        36,
+        38,
+    )
     assert first.distance_cm is not None and first.distance_cm.mean == 350.0
     assert (other.n, other.successes, other.time_s, other.failures) == (1, 0, None, {"error": 1})
 
@@ -273,8 +281,9 @@ def test_table_in_the_shape_of_the_papers(no_wall: RunSettings) -> None:
     assert "escaped: 0 of 1 (0%; 95% Wilson interval 0.0% to 79.3%)" in text
     assert "failures: failed 1" in text
     success = next(line for line in lines if "| success " in line)
-    assert [c.strip() for c in success.split("|")[1:5]] == ["1", "success", "33.8 s", "-"]
-    assert "escape time: 33.8 ± 0.0 s (min 33.8 s, max 33.8 s)" in text
+    t = f"{rows[1].time_s:.1f} s"  # the mock's escapes all take the same time
+    assert [c.strip() for c in success.split("|")[1:5]] == ["1", "success", t, "-"]
+    assert f"escape time: {t[:-2]} ± 0.0 s (min {t}, max {t})" in text
     assert "turns: 6.0 ± 0.0 (min 6, max 6)" in text
 
 
