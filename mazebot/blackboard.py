@@ -22,6 +22,7 @@ class RunBlackboard:
         self.namespace = f"/mazebot/run{next(_run_numbers)}"
         self.client = py_trees.blackboard.Client(name=self.namespace, namespace=self.namespace)
         self.keys = tuple(sorted(set(keys)))
+        self.closed = False
         for key in self.keys:
             self.client.register_key(key, access=py_trees.common.Access.WRITE)
         for key, value in (initial or {}).items():
@@ -42,6 +43,9 @@ class RunBlackboard:
 
     def close(self) -> None:
         """Forget this run's entries and the client, leaving the global blackboard as found."""
+        if self.closed:
+            return
+        self.closed = True
         self.client.unregister(clear=True)
         prefix = self.namespace + "/"
         for key in [k for k in py_trees.blackboard.Blackboard.storage if k.startswith(prefix)]:

@@ -153,18 +153,18 @@ CONTROLS: tuple[NodeType, ...] = (
         "Repeat",
         "Runs its child `num_cycles` times while it succeeds; fails when the child fails.",
         lambda name, v, children: py_trees.decorators.Repeat(name, children[0], v["num_cycles"]),
-        ports=(In("num_cycles", int, doc="how many successes make it succeed (-1: forever)"),),
+        ports=(In("num_cycles", int, doc="how many successes make it succeed (-1: forever)", low=-1),),
     ),
     NodeType.decorator(
         "RetryUntilSuccessful",
         "Restarts its child when it fails, up to `num_attempts` tries; succeeds when it succeeds.",
         lambda name, v, children: _retry(name, children[0], v["num_attempts"]),
-        ports=(In("num_attempts", int, doc="tries before giving up (-1: forever)"),),
+        ports=(In("num_attempts", int, doc="tries before giving up (-1: forever)", low=-1),),
     ),
     NodeType.decorator(
         "Timeout",
         "Fails and halts its child when it runs longer than a time of the backend's clock.",
         lambda name, v, children: Timeout(name, children[0], v["after_s"]),
-        ports=(In("after_s", float, unit="s", doc="backend time the child may run"),),
+        ports=(In("after_s", float, unit="s", doc="backend time the child may run", low=0),),
     ),
 )

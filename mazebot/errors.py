@@ -77,5 +77,7 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str:
 def unknown(what: str, name: str, choices: Iterable[str]) -> str:
     """The message for a name that is not one of `choices`."""
     options = sorted(choices)
+    if not options:
+        return f"unknown {what} '{name}' (there are none)"
     listed = ", ".join(options) if len(options) <= 12 else ", ".join(options[:12]) + ", ..."
     return f"unknown {what} '{name}' (expected one of: {listed}){did_you_mean(name, options)}"

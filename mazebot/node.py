@@ -7,6 +7,7 @@ from typing import Any, ClassVar
 import py_trees
 
 from mazebot.context import RunContext
+from mazebot.errors import MazebotError
 from mazebot.ports import Port
 
 
@@ -45,8 +46,14 @@ class Leaf(py_trees.behaviour.Behaviour):
 
     def initialise(self) -> None:
         """Read the inputs that come from the blackboard; subclasses call this first."""
+        blackboard = self.ctx.blackboard
         for port_name, key in self._reads:
-            setattr(self, port_name, self.ctx.blackboard.get(key))
+            if not blackboard.exists(key):
+                raise MazebotError(
+                    f"{self.name}: blackboard entry '{key}' has no value yet: the node that "
+                    "writes it has not run (give it a first value under 'blackboard')"
+                )
+            setattr(self, port_name, blackboard.get(key))
 
     def write(self, port_name: str, value: Any) -> None:
         """Write an output port's blackboard entry."""

@@ -40,6 +40,7 @@ class Port:
     direction: str = "in"  # "in" or "out"
     choices: tuple[str, ...] = ()
     sensor: bool = False  # the value names one of the robot's sensors
+    low: float | None = None  # the least value a number may take
 
     @property
     def required(self) -> bool:
@@ -64,6 +65,8 @@ class Port:
                 raise ValueError(f"expected {self._number_words()}, got {short_repr(value)}")
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"expected a finite number, got {short_repr(value)}")
+            if self.low is not None and value < self.low:
+                raise ValueError(f"expected at least {self.low:g}, got {short_repr(value)}")
             if self.type is int:
                 if value != int(value):
                     raise ValueError(f"expected a whole number, got {short_repr(value)}")
@@ -92,9 +95,10 @@ def In(
     *,
     choices: tuple[str, ...] = (),
     sensor: bool = False,
+    low: float | None = None,
 ) -> Port:
     """Declare an input port."""
-    return Port(name, type, default, unit, doc, "in", choices, sensor)
+    return Port(name, type, default, unit, doc, "in", choices, sensor, low)
 
 
 def Out(name: str, type: type, unit: str = "", doc: str = "") -> Port:

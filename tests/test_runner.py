@@ -164,3 +164,28 @@ def test_the_same_run_writes_the_same_trace(make_tree, make_mock, run_tree, tmp_
         run_tree(make_tree(HILL_CLIMB), make_mock(CORRIDOR), trace=True, time_limit_s=2.0)
         traces.append((tmp_path / "trace.jsonl").read_bytes())
     assert traces[0] == traces[1]
+
+
+def test_an_entry_whose_writer_was_skipped_is_a_clear_error(make_tree, recording, run_tree) -> None:
+    tree = make_tree(
+        """
+trees:
+  Main:
+    Sequence:
+      - Fallback:
+          - SensorBelow: {sensor: front, cm: 1000}
+          - ReadSensor: {sensor: left, value: {side_cm}}
+      - DriveUntil: {below_cm: {side_cm}}
+"""
+    )
+    robot = recording()
+    robot.tree_nodes = list(tree.root.iterate())
+    with pytest.raises(MazebotError, match="blackboard entry 'side_cm' has no value yet"):
+        run_tree(tree, robot)
+    assert robot.stops  # the runner stopped the motors on the way out
+    assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+
+
+def test_a_count_below_minus_one_is_rejected(make_tree) -> None:
+    with pytest.raises(MazebotError, match="port 'num_cycles': expected at least -1, got -3"):
+        make_tree("trees:\n  Main:\n    Repeat: {num_cycles: -3, child: Stop}\n")

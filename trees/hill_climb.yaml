@@ -5,17 +5,18 @@
 # the robot is out of the maze.
 description: The paper's hill climber; no dead ends or loops allowed.
 
+# The paper's numbers (paraphrased, not quoted):
 params:
-  stop_cm: 10       # "when the front sensor reads 10 cm, the robot stops" (paper, Sec. 3)
-  backoff_cm: 5     # "it moves back a small distance" of 5 cm before deciding (paper, Sec. 3)
-  speed_cm_s: 15    # "programmed to go slowly so that it decides correctly" (paper, Sec. 4):
-                    # 15 cm/s is 30 % of the EV3's top speed and gives the paper's 37 s for
-                    # its 350 cm route (paper, Table 1; calibrated in docs/simulator.md)
-  turn_deg: 90      # "turns 90 degrees toward the side with the larger distance" (paper, Sec. 3)
-  turn_speed_deg_s: 90  # one turn in about a second
-  open_for_s: 0.3   # out of the maze when every sensor reads open space this long: a turn
-                    # at a wall can lose every echo for a moment (the paper's "misread")
-  clear_cm: 15      # then drive this far to leave the maze
+  stop_cm: 10       # paper: when the front distance reaches 10 cm, the robot stops
+  backoff_cm: 5     # paper: it then steps back a small distance, 5 cm, before deciding
+  speed_cm_s: 15    # paper: the robot was programmed to go slowly so that it decides correctly;
+                    # 15 cm/s (30 % of the EV3's top speed) gives the paper's escape time of
+                    # about 37 s for its 350 cm route (Table 1; calibrated in docs/simulator.md)
+  turn_deg: 90      # paper: it turns 90 degrees toward the side with the larger distance
+  turn_speed_deg_s: 90  # not in the paper: one turn in about a second
+  open_for_s: 0.3   # not in the paper: out of the maze when every sensor reads open space
+                    # this long (a turn at a wall can lose every echo for a moment)
+  clear_cm: 15      # not in the paper: then drive this far to leave the maze
 
 main: HillClimb
 
