@@ -77,6 +77,9 @@ def _parser() -> argparse.ArgumentParser:
 
     nodes = sub.add_parser("nodes", help="list the registered node types and their ports")
     nodes.add_argument("--json", action="store_true", help="machine-readable output")
+    nodes.add_argument(
+        "--schema", action="store_true", help="the JSON Schema of tree files, for editors"
+    )
     nodes.set_defaults(command=_nodes)
 
     export = sub.add_parser("export", help="draw a tree: ascii, dot, svg, png, mermaid, btcpp-xml")
@@ -242,11 +245,13 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _nodes(args: argparse.Namespace) -> int:
-    from mazebot.docs import nodes_json, nodes_table
+    from mazebot.docs import nodes_json, nodes_table, tree_schema
     from mazebot.registry import default_registry
 
     registry = default_registry()
-    if args.json:
+    if args.schema:
+        print(json.dumps(tree_schema(registry), indent=2))
+    elif args.json:
         print(json.dumps(nodes_json(registry), indent=2))
     else:
         print(nodes_table(registry))

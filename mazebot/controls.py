@@ -153,7 +153,9 @@ CONTROLS: tuple[NodeType, ...] = (
         "Repeat",
         "Runs its child `num_cycles` times while it succeeds; fails when the child fails.",
         lambda name, v, children: py_trees.decorators.Repeat(name, children[0], v["num_cycles"]),
-        ports=(In("num_cycles", int, doc="how many successes make it succeed (-1: forever)", low=-1),),
+        ports=(
+            In("num_cycles", int, doc="how many successes make it succeed (-1: forever)", low=-1),
+        ),
     ),
     NodeType.decorator(
         "RetryUntilSuccessful",

@@ -3,6 +3,10 @@ docs/nodes.md and the editor JSON Schema. One source, so they cannot drift apart
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+import json
+from pathlib import Path
 from typing import Any
 
 from mazebot.ports import REQUIRED, Port
@@ -96,12 +100,98 @@ def nodes_markdown(registry: Registry) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-if __name__ == "__main__":
-    from pathlib import Path
+_REFERENCE = {"type": "string", "pattern": r"^(-?\$[A-Za-z_]\w*|\{[A-Za-z_]\w*\})$"}
+_BLACKBOARD = {"type": "object", "minProperties": 1, "maxProperties": 1}  # YAML's {key}
 
-    from mazebot.project import ROOT
+
+def _port_schema(port: Port) -> dict[str, Any]:
+    described = {"description": f"{port.doc} [{port.unit}]" if port.unit else port.doc}
+    if port.direction == "out":
+        return {**described, "anyOf": [_REFERENCE, _BLACKBOARD]}
+    if port.type in (int, float):
+        typed: dict[str, Any] = {"type": "integer" if port.type is int else "number"}
+        written = {"type": "string"} if port.unit else _REFERENCE  # "100 mm", $p, {key}
+        return {**described, "anyOf": [typed, written, _BLACKBOARD]}
+    typed = {"type": "boolean"} if port.type is bool else {"type": "string"}
+    if port.choices:
+        typed["enum"] = list(port.choices)
+    return {**described, "anyOf": [typed, _REFERENCE, _BLACKBOARD]}
+
+
+def _body_schema(node_type: NodeType) -> dict[str, Any]:
+    """What may follow `Type:` in a tree file."""
+    properties: dict[str, Any] = {"name": {"type": "string", "description": "display name"}}
+    properties.update({p.name: _port_schema(p) for p in node_type.ports})
+    required = [p.name for p in node_type.ports if p.required or p.direction == "out"]
+    body: dict[str, Any] = {"type": "object", "properties": properties, "required": required}
+    if node_type.category == "subtree":
+        return body  # its other keys remap the subtree's blackboard entries
+    body["additionalProperties"] = False
+    short: dict[str, Any] | None = {"type": "null"}
+    if node_type.category == "control":
+        properties["children"] = short = {"type": "array", "items": {"$ref": "#/$defs/node"}}
+        body["required"] = [*required, "children"]
+    elif node_type.category == "decorator":
+        properties["child"] = short = {"$ref": "#/$defs/node"}
+        body["required"] = [*required, "child"]
+    return {"anyOf": [body, short]} if not required else body
+
+
+def tree_schema(registry: Registry) -> dict[str, Any]:
+    """A JSON Schema of tree files, for editors: completion, port docs, checks as you type."""
+    types = _ordered(registry)
+    bare = [
+        t.name
+        for t in types
+        if t.category in ("action", "condition")
+        and not any(p.required or p.direction == "out" for p in t.ports)
+    ]
+    defs: dict[str, Any] = {
+        "node": {"anyOf": [{"enum": bare}, *({"$ref": f"#/$defs/{t.name}"} for t in types)]}
+    }
+    for t in types:
+        defs[t.name] = {
+            "description": t.doc,
+            "type": "object",
+            "properties": {t.name: _body_schema(t)},
+            "required": [t.name],
+            "additionalProperties": False,
+        }
+    scalar = {"type": ["number", "string", "boolean"]}
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "mazebot tree file",
+        "description": "Generated from the node declarations by `python -m mazebot.docs`.",
+        "type": "object",
+        "properties": {
+            "description": {"type": "string"},
+            "include": {"type": "array", "items": {"type": "string"}},
+            "params": {"type": "object", "additionalProperties": scalar},
+            "main": {"type": "string"},
+            "trees": {
+                "type": "object",
+                "additionalProperties": {"$ref": "#/$defs/node"},
+                "minProperties": 1,
+            },
+            "blackboard": {"type": "object", "additionalProperties": scalar},
+        },
+        "required": ["trees"],
+        "additionalProperties": False,
+        "$defs": defs,
+    }
+
+
+def write_generated(root: Path) -> None:
+    """Write docs/nodes.md and docs/tree.schema.json from the registry."""
     from mazebot.registry import default_registry
 
-    Path(ROOT / "docs" / "nodes.md").write_text(
-        nodes_markdown(default_registry()), encoding="utf-8"
-    )
+    registry = default_registry()
+    (root / "docs" / "nodes.md").write_text(nodes_markdown(registry), encoding="utf-8")
+    schema = json.dumps(tree_schema(registry), indent=2) + "\n"
+    (root / "docs" / "tree.schema.json").write_text(schema, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    from mazebot.project import ROOT
+
+    write_generated(ROOT)

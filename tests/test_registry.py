@@ -11,7 +11,7 @@ import pytest
 
 from mazebot.cli import main
 from mazebot.compiler import compile_tree
-from mazebot.docs import nodes_json, nodes_markdown
+from mazebot.docs import nodes_json, nodes_markdown, tree_schema
 from mazebot.errors import MazebotError
 from mazebot.registry import default_registry, discover
 
@@ -43,7 +43,9 @@ NODES = [CountTicks]
 '''
 
 
-def install_plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, source: str, name: str = "tickplugin") -> None:
+def install_plugin(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, source: str, name: str = "tickplugin"
+) -> None:
     """A package with an entry point in mazebot.behaviours, found on sys.path, installed by nobody."""
     (tmp_path / name).mkdir()
     (tmp_path / name / "__init__.py").write_text(textwrap.dedent(source))
@@ -75,7 +77,9 @@ def test_a_plugin_node_is_registered_through_its_entry_point_and_runs_in_a_tree(
 
 def test_a_broken_plugin_is_named_in_the_error(tmp_path, monkeypatch) -> None:
     install_plugin(tmp_path, monkeypatch, "raise ImportError('needs numpy 9')\n", "brokenplugin")
-    with pytest.raises(MazebotError, match=r"cannot load node plugin mazebot.behaviours:brokenplugin.*numpy 9"):
+    with pytest.raises(
+        MazebotError, match=r"cannot load node plugin mazebot.behaviours:brokenplugin.*numpy 9"
+    ):
         discover()
 
 
@@ -115,3 +119,25 @@ def test_mazebot_nodes_json_matches_the_declarations(capsys) -> None:
         "unit": "cm",
         "doc": "succeed when the sensor reads less than this",
     }
+
+
+def test_the_editor_schema_is_generated_and_accepts_the_shipped_trees(capsys) -> None:
+    import jsonschema
+    import yaml
+
+    schema = tree_schema(default_registry())
+    assert json.loads((ROOT / "docs" / "tree.schema.json").read_text()) == schema, (
+        "docs/tree.schema.json is stale: run `python -m mazebot.docs`"
+    )
+    assert main(["nodes", "--schema"]) == 0
+    assert json.loads(capsys.readouterr().out) == schema
+    validator = jsonschema.Draft202012Validator(schema)
+    for tree in sorted((ROOT / "trees").glob("*.yaml")):
+        assert not list(validator.iter_errors(yaml.safe_load(tree.read_text()))), tree
+    for wrong in (
+        "trees:\n  M:\n    DriveUntil: {below: 3}\n",  # unknown port
+        "trees:\n  M:\n    DriveUntil: {sensor: front}\n",  # missing below_cm
+        "trees:\n  M:\n    Turnn: {angle_deg: 90}\n",  # unknown node type
+        "trees:\n  M:\n    Inverter: {child: Stop, num_cycles: 2}\n",  # a port it does not have
+    ):
+        assert list(validator.iter_errors(yaml.safe_load(wrong))), wrong
