@@ -64,7 +64,9 @@ class OutOfMaze(Condition):
     """Succeed when every sensor reads open space (for `for_s`): the robot has left the maze."""
 
     ports = (
-        In("open_cm", float, NOTHING_IN_RANGE_CM, "cm", "a reading at least this far is open space"),
+        In(
+            "open_cm", float, NOTHING_IN_RANGE_CM, "cm", "a reading at least this far is open space"
+        ),
         In("for_s", float, 0.0, "s", "for at least this long (echoes lost in a turn are brief)"),
     )
     open_cm: float

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-import json
-from pathlib import Path
 from typing import Any
 
 from mazebot.ports import REQUIRED, Port

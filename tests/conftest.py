@@ -30,7 +30,11 @@ def make_tree(tmp_path: Path, paper_robot: RobotProfile) -> Callable[..., Compil
     """Compile YAML text written to a file (or a path) for the paper's robot."""
 
     def make(text: str | Path, **overrides: object) -> CompiledTree:
-        path = text if isinstance(text, Path) else tmp_path / f"tree{len(list(tmp_path.glob('*.yaml')))}.yaml"
+        path = (
+            text
+            if isinstance(text, Path)
+            else tmp_path / f"tree{len(list(tmp_path.glob('*.yaml')))}.yaml"
+        )
         if not isinstance(text, Path):
             path.write_text(text, encoding="utf-8")
         return compile_tree(path, overrides, paper_robot.sensor_names)
@@ -53,7 +57,9 @@ def make_mock(paper_robot: RobotProfile) -> Callable[[str], MockRobot]:
 def run_tree(paper_robot: RobotProfile, tmp_path: Path) -> Callable[..., Outcome]:
     """Run a compiled tree on a robot through the real Runner; `trace=True` writes one."""
 
-    def run(tree: CompiledTree, robot: object, *, trace: bool = False, **options: object) -> Outcome:
+    def run(
+        tree: CompiledTree, robot: object, *, trace: bool = False, **options: object
+    ) -> Outcome:
         writer = TraceWriter(tmp_path / "trace.jsonl") if trace else None
         runner = Runner(tree, robot, Kinematics.of(paper_robot), trace=writer, **options)  # type: ignore[arg-type]
         try:

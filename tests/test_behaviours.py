@@ -30,7 +30,9 @@ def test_drive_until_stops_below_the_threshold(make_tree, make_mock, run_tree) -
     assert stopped(robot)
 
 
-def test_drive_until_fails_at_its_own_timeout_in_backend_time(make_tree, make_mock, run_tree) -> None:
+def test_drive_until_fails_at_its_own_timeout_in_backend_time(
+    make_tree, make_mock, run_tree
+) -> None:
     robot = make_mock(OPEN)
     outcome = run_tree(make_tree(tree("DriveUntil: {below_cm: 15, timeout_s: 4}")), robot)
     assert outcome.outcome == "failed"
@@ -44,7 +46,9 @@ def test_drive_distance_by_odometry(make_tree, make_mock, run_tree, paper_robot,
     outcome = run_tree(make_tree(tree(f"DriveDistance: {{distance_cm: {distance!r}}}")), robot)
     target = -10.0 if isinstance(distance, str) else distance
     assert outcome.outcome == "escaped"
-    assert Kinematics.of(paper_robot).travelled_cm(*robot.wheel_positions()) == pytest.approx(target, abs=0.5)
+    assert Kinematics.of(paper_robot).travelled_cm(*robot.wheel_positions()) == pytest.approx(
+        target, abs=0.5
+    )
     assert robot.pose()[2] == pytest.approx(0.0, abs=0.01)
     assert stopped(robot)
 
@@ -63,7 +67,9 @@ def test_turn_by_odometry(make_tree, make_mock, run_tree, angle) -> None:
     outcome = run_tree(make_tree(tree(f"Turn: {{angle_deg: {angle}}}")), robot)
     assert outcome.outcome == "escaped" and outcome.turns == 1
     heading = robot.pose()[2]
-    assert heading == pytest.approx(angle, abs=1.0) or abs(heading) == pytest.approx(180, abs=1.0) == abs(angle)
+    assert heading == pytest.approx(angle, abs=1.0) or abs(heading) == pytest.approx(
+        180, abs=1.0
+    ) == abs(angle)
     x, y, _ = robot.pose()
     assert abs(x) < 0.01 and abs(y) < 0.01  # in place
     assert stopped(robot)

@@ -30,7 +30,9 @@ def test_ascii_shows_the_tree_with_its_subtrees_named(tree) -> None:
     lines = text.splitlines()
     assert lines[0].endswith("HillClimb")
     assert any(line.strip().endswith("ClimbStep") for line in lines)
-    indent = {line.strip().split()[-1]: len(line) - len(line.lstrip()) for line in lines if line.strip()}
+    indent = {
+        line.strip().split()[-1]: len(line) - len(line.lstrip()) for line in lines if line.strip()
+    }
     assert indent["DriveUntil"] > indent["ClimbStep"] > indent["HillClimb"]
     assert sum(line.strip().endswith(" Turn") for line in lines) == 2
 

@@ -65,6 +65,9 @@ def test_a_bad_robot_profile_is_rejected_with_every_mistake_located(tmp_path: Pa
         load_profile(bad)
     text = str(caught.value)
     assert f"{bad}:2:16: wheels: 'diameter_cm' must be greater than 0" in text
-    assert f"{bad}:3:3: wheels: unknown key 'track_width'" in text and "did you mean 'track_width_cm'" in text
+    assert (
+        f"{bad}:3:3: wheels: unknown key 'track_width'" in text
+        and "did you mean 'track_width_cm'" in text
+    )
     assert "missing 'track_width_cm'" in text
     assert "port 'in1' is used by more than one sensor" in text

@@ -43,7 +43,9 @@ def test_the_same_seed_writes_the_same_trace_and_another_seed_does_not(tmp_path,
     assert traces["a"] != traces["c"]
     fresh = tmp_path / "fresh.jsonl"
     command = [sys.executable, "-m", "mazebot", "run", HILL_CLIMB, "--preset", "paper"]
-    subprocess.run([*command, "--seed", "3", "--trace", str(fresh)], check=False, capture_output=True)
+    subprocess.run(
+        [*command, "--seed", "3", "--trace", str(fresh)], check=False, capture_output=True
+    )
     assert fresh.read_bytes() == traces["a"]  # byte for byte, in a fresh process
 
 

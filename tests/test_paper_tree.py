@@ -56,7 +56,9 @@ def test_at_a_wall_it_backs_off_5_cm_and_turns_toward_the_larger_side(
     assert outcome.turns == 1
     # It drove to 10 cm from the wall: at least 30 cm from a wall 40 cm ahead.
     drive_start, drive_end = phase(tmp_path / "trace.jsonl", "DriveUntil")
-    assert kin.travelled_cm(*drive_end) - kin.travelled_cm(*drive_start) == pytest.approx(30, abs=0.6)
+    assert kin.travelled_cm(*drive_end) - kin.travelled_cm(*drive_start) == pytest.approx(
+        30, abs=0.6
+    )
     # Back off 5 cm, by odometry.
     back_start, back_end = phase(tmp_path / "trace.jsonl", "DriveDistance")
     backed = kin.travelled_cm(*back_end) - kin.travelled_cm(*back_start)
@@ -74,7 +76,9 @@ def test_at_a_wall_it_backs_off_5_cm_and_turns_toward_the_larger_side(
     assert backwards and all(c.left_deg_s == c.right_deg_s for c in backwards)
 
 
-def test_it_stops_the_motors_when_every_sensor_reads_open_space(make_tree, make_mock, run_tree) -> None:
+def test_it_stops_the_motors_when_every_sensor_reads_open_space(
+    make_tree, make_mock, run_tree
+) -> None:
     robot: MockRobot = make_mock(wall(40, 12))
     outcome = run_tree(make_tree(HILL_CLIMB), robot)
     assert outcome.outcome == "escaped" and outcome.judged_by == "tree"

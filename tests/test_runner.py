@@ -127,9 +127,7 @@ def test_a_bad_sensor_value_is_a_clear_error_and_the_motors_stop(
 
 def test_the_tree_failing_ends_the_run_and_says_where(make_tree, make_mock, run_tree) -> None:
     robot = make_mock(CORRIDOR)
-    tree = make_tree(
-        "trees:\n  Main:\n    DriveUntil: {below_cm: 10, timeout_s: 2}\n"
-    )
+    tree = make_tree("trees:\n  Main:\n    DriveUntil: {below_cm: 10, timeout_s: 2}\n")
     outcome = run_tree(tree, robot)
     assert (outcome.outcome, outcome.judged_by) == ("failed", "tree")
     assert "timed out after 2 s" in outcome.reason

@@ -137,7 +137,9 @@ class Referee:
             return self._end("escaped", time_s, where, f"escaped after {self.turns} turns")
         cell = self.maze.cell_of(x, y)
         return self._fail(
-            "false_exit", time_s, {**where, "cell": list(cell) if cell else None},
+            "false_exit",
+            time_s,
+            {**where, "cell": list(cell) if cell else None},
             f"the tree stopped, taking the robot to be out, in cell {cell}",
         )
 
