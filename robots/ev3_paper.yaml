@@ -52,8 +52,15 @@ ultrasonic_model:
 # Without a preset (or with "default") the robot has realistic noise but never misreads
 # or slips.
 presets:
-  paper:                       # the paper's 4 trials: one sensor misread, one incomplete turn (to tune)
+  paper:                       # the paper's failures (Table 1: a sensor misread, an incomplete turn);
+                               # tuned against 100 trials, results in docs/results.md
     motor_model:
-      turn_slip_probability: 0.05   # guess: about one turn in 20 slips (1 of 4 trials of 6 turns)
+      turn_slip_probability: 0.055  # guess tuned to Table 1: the chance that one turn is incomplete;
+                                    # the paper's 4 trials tried 2+4+6+6 = 18 turns, 1 incomplete
+      turn_slip_fraction: 0.75      # guess tuned to Table 1: a slipped turn loses 3/4 of its
+                                    # rotation (turns 22.5 of 90 deg) and then fails at once; a loss
+                                    # of 0.6 or less the sim's robot survives by sliding along walls
     ultrasonic_model:
-      misread_probability: 0.04     # guess: about one bad reading in 25 (1 of 4 trials misread)
+      misread_probability: 0.07     # guess tuned to Table 1: the chance that one reading (of any
+                                    # sensor, 10 a second) is spurious, 255 or random; set so that
+                                    # misreads end about as many trials as incomplete turns

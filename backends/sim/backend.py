@@ -95,20 +95,18 @@ class SimRobot:
 
     def advance(self, until_s: float) -> None:
         target = math.ceil(until_s / self.dt - 1e-9)
-        drive_step = self.drive.step
-        body_drive = self.body.drive
-        space_step = self.space.step
-        dt = self.dt
+        drive_step, body_drive, space_step = self.drive.step, self.body.drive, self.space.step
+        dt, sense_every, judge_every = self.dt, self._sense_every, self._judge_every
         steps = self.steps
         while steps < target:
             body_drive(*drive_step())
             space_step(dt)
             steps += 1
-            if steps % self._sense_every == 0 or steps % self._judge_every == 0:
+            if steps % sense_every == 0 or steps % judge_every == 0:
                 self.steps = steps
-                if steps % self._sense_every == 0:
+                if steps % sense_every == 0:
                     self._sense()
-                if steps % self._judge_every == 0:
+                if steps % judge_every == 0:
                     self._judge()
         self.steps = steps
 

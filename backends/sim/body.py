@@ -9,6 +9,8 @@ cannot pass through a wall: its velocity is never set directly.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import pymunk
 
@@ -17,6 +19,21 @@ from mazebot.profile import RobotProfile
 
 G_CM_S2 = 981.0
 ROBOT_FRICTION = 0.3  # guess: plastic bumper on wood
+
+
+def _setter(prop: Any) -> Callable[[pymunk.Body, Any], None]:
+    """A pymunk Body property's setter, to call without `body.attr = value`.
+
+    pymunk routes every attribute assignment on a Body through a Python `__setattr__` (a
+    typing helper) before the property; calling the setter itself does the same and skips
+    that detour, which counts when it happens twice in every physics step.
+    """
+    assert isinstance(prop, property) and prop.fset is not None
+    return prop.fset
+
+
+_set_velocity = _setter(pymunk.Body.velocity)
+_set_angular_velocity = _setter(pymunk.Body.angular_velocity)
 
 
 class RobotBody:
@@ -55,8 +72,8 @@ class RobotBody:
         """Move the control body for wheel speeds: forward, and half right minus left."""
         speed = forward_deg_s * self._cm_per_deg
         angle = self.body.angle
-        self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))
-        self.control.angular_velocity = spin_deg_s * self._rad_per_spin_deg
+        _set_velocity(self.control, (speed * math.cos(angle), speed * math.sin(angle)))
+        _set_angular_velocity(self.control, spin_deg_s * self._rad_per_spin_deg)
 
     def pose(self) -> tuple[float, float, float]:
         """Axle midpoint (cm) and heading (deg CCW from east, in [-180, 180))."""

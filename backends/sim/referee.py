@@ -52,6 +52,11 @@ def _moved(since: tuple[float, float, float], x: float, y: float) -> float:
     return math.hypot(x - since[1], y - since[2])
 
 
+def _where(x: float, y: float, heading_deg: float) -> dict[str, Any]:
+    """A verdict's details: where the robot was."""
+    return {"x_cm": round(x, 2), "y_cm": round(y, 2), "heading_deg": round(heading_deg, 1)}
+
+
 def angle_diff(a_deg: float, b_deg: float) -> float:
     """a - b, wrapped to [-180, 180)."""
     return (a_deg - b_deg + 180.0) % 360.0 - 180.0
@@ -88,9 +93,10 @@ class Referee:
         r = self.rules
         x, y, heading_deg = pose
         self._count_turns(heading_deg)
-        where = {"x_cm": round(x, 2), "y_cm": round(y, 2), "heading_deg": round(heading_deg, 1)}
         if self.maze.is_escaped(x, y):
-            return self._end("escaped", time_s, where, f"escaped after {self.turns} turns")
+            return self._end(
+                "escaped", time_s, _where(x, y, heading_deg), f"escaped after {self.turns} turns"
+            )
         if wall_force_n > r.collision_force_n:
             self.contact_s += r.sample_period_s
             if self._pressed is None or _moved(self._pressed, x, y) >= r.collision_travel_cm:
@@ -99,7 +105,7 @@ class Referee:
                 return self._fail(
                     "collision",
                     time_s,
-                    {**where, "force_n": round(wall_force_n, 2)},
+                    {**_where(x, y, heading_deg), "force_n": round(wall_force_n, 2)},
                     f"blocked by a wall for {time_s - self._pressed[0]:.1f} s",
                 )
         else:
@@ -110,7 +116,7 @@ class Referee:
             return self._fail(
                 "stuck",
                 time_s,
-                where,
+                _where(x, y, heading_deg),
                 f"moved less than {r.stuck_distance_cm:g} cm in {r.stuck_time_s:g} s",
             )
         cell = self._entered_cell(x, y)
@@ -122,7 +128,7 @@ class Referee:
                 return self._fail(
                     "loop",
                     time_s,
-                    {**where, "cell": list(cell)},
+                    {**_where(x, y, heading_deg), "cell": list(cell)},
                     f"entered cell {cell} heading {heading} {count} times",
                 )
         return None
@@ -132,7 +138,7 @@ class Referee:
         if self.verdict is not None:
             return self.verdict
         x, y, heading_deg = pose
-        where = {"x_cm": round(x, 2), "y_cm": round(y, 2), "heading_deg": round(heading_deg, 1)}
+        where = _where(x, y, heading_deg)
         if self.maze.is_escaped(x, y):
             return self._end("escaped", time_s, where, f"escaped after {self.turns} turns")
         cell = self.maze.cell_of(x, y)
