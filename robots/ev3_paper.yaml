@@ -52,15 +52,16 @@ ultrasonic_model:
 # Without a preset (or with "default") the robot has realistic noise but never misreads
 # or slips.
 presets:
-  paper:                       # the paper's failures (Table 1: a sensor misread, an incomplete turn);
-                               # tuned against 100 trials, results in docs/results.md
+  paper:                       # the paper's two failures (Table 1: a sensor misread, an incomplete
+                               # turn); 100 trials: 63 % escape, docs/results.md
     motor_model:
-      turn_slip_probability: 0.055  # guess tuned to Table 1: the chance that one turn is incomplete;
-                                    # the paper's 4 trials tried 2+4+6+6 = 18 turns, 1 incomplete
-      turn_slip_fraction: 0.75      # guess tuned to Table 1: a slipped turn loses 3/4 of its
-                                    # rotation (turns 22.5 of 90 deg) and then fails at once; a loss
-                                    # of 0.6 or less the sim's robot survives by sliding along walls
+      turn_slip_probability: 0.055  # guess tuned to Table 1: chance that a turn is incomplete; the
+                                    # paper's trials tried 2+4+6+6 = 18 turns and 1 was incomplete
+      turn_slip_fraction: 0.75      # guess tuned to Table 1: share of a slipped turn's rotation lost
+                                    # (it turns 22.5 of 90 deg); the simulated robot survives losses
+                                    # of 0.6 or less, sliding along the walls, so the paper's failure
+                                    # needs a severe one
     ultrasonic_model:
-      misread_probability: 0.07     # guess tuned to Table 1: the chance that one reading (of any
-                                    # sensor, 10 a second) is spurious, 255 or random; set so that
-                                    # misreads end about as many trials as incomplete turns
+      misread_probability: 0.07     # guess tuned to Table 1: chance that a reading (any sensor, 10 a
+                                    # second) is spurious, 255 or random; about 1 side comparison in
+                                    # 15 goes wrong; misreads then end about as many trials as slips
