@@ -12,6 +12,9 @@ EXIT_CODES = {"escaped": 0, "interrupted": 130}
 
 @dataclass
 class Outcome:
+    """`turns` counts the tree's completed Turn actions; a referee's own count of the
+    robot's 90 degree heading changes, and what its models did, are in `details`."""
+
     outcome: str  # escaped, failed, collision, stuck, loop, timeout, interrupted
     reason: str
     time_s: float

@@ -81,34 +81,42 @@ class Runner:
             elapsed = robot.now() - start
             ending = self._ending(elapsed)
             if ending is not None:
-                outcome, reason, judged_by, turn = ending
+                outcome, reason, judged_by, turn, details = ending
                 return Outcome(
-                    outcome, reason, elapsed, ticks, ctx.stats.turns, distance, judged_by, turn
+                    outcome,
+                    reason,
+                    elapsed,
+                    ticks,
+                    ctx.stats.turns,
+                    distance,
+                    judged_by,
+                    turn,
+                    details,
                 )
             deadline += self.tick_s
             robot.advance(deadline)
 
-    def _ending(self, elapsed: float) -> tuple[str, str, str, int | None] | None:
-        """(outcome, reason, judged by, failed at turn) when the run is over, else None."""
+    def _ending(self, elapsed: float) -> tuple[str, str, str, int | None, dict[str, Any]] | None:
+        """(outcome, reason, judged by, failed at turn, details) when the run is over, else None."""
         verdict = self.robot.verdict()
         root = self.tree.root
         if verdict is None and root.status == Status.SUCCESS:
             verdict = self.robot.final_verdict()
         if verdict is not None:
             failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
-            return verdict.outcome, verdict.reason, "referee", failed_at
+            return verdict.outcome, verdict.reason, "referee", failed_at, verdict.details
         if root.status == Status.SUCCESS:
-            return "escaped", "the tree succeeded", "tree", None
+            return "escaped", "the tree succeeded", "tree", None, {}
         if root.status == Status.FAILURE:
             tip = root.tip()
             where = (
                 f" at {tip.name}: {tip.feedback_message}" if tip and tip.feedback_message else ""
             )
-            return "failed", f"the tree failed{where}", "tree", None
+            return "failed", f"the tree failed{where}", "tree", None, {}
         if self.interrupted:
-            return "interrupted", self.interrupted, "runner", None
+            return "interrupted", self.interrupted, "runner", None, {}
         if elapsed >= self.time_limit_s:
-            return "timeout", f"no result after {self.time_limit_s:g} s", "runner", None
+            return "timeout", f"no result after {self.time_limit_s:g} s", "runner", None, {}
         return None
 
     def _shutdown(self) -> None:

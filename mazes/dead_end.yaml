@@ -3,8 +3,9 @@
 # the route turns east at cell (0, 2), the road straight ahead goes on north for three
 # more cells and stops. Straight ahead reads longer (about 100 cm) than the way on to the
 # east (about 75 cm), and a hill climber only decides at walls, so it drives past the
-# junction into the dead end, turns back, passes the junction again, and shuttles between
-# the dead end and the start for ever: the referee calls it a loop.
+# junction into the dead end, where it cannot turn round cleanly: in the simulator it
+# ends "failed at 3rd turn: collision" (a robot that did turn round would pass the
+# junction again and shuttle between the dead end and the start: a loop).
 # trees/hill_climb_backtrack.yaml turns back at the dead end and takes the side road.
 name: dead_end
 description: >-

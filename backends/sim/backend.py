@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import random
+from dataclasses import replace
 
 from backends.sim.body import RobotBody
 from backends.sim.motors import Drive
@@ -67,6 +68,7 @@ class SimRobot:
         self._sense_every = _every(profile.ultrasonic_model.update_period_s, physics_dt)
         self._judge_every = _every(self.referee.rules.sample_period_s, physics_dt)
         self.steps = 0
+        self._verdict: Verdict | None = None
         self._sense()
         self._judge()
 
@@ -111,10 +113,22 @@ class SimRobot:
         self.steps = steps
 
     def verdict(self) -> Verdict | None:
-        return self.referee.verdict
+        if self._verdict is None and self.referee.verdict is not None:
+            self._verdict = self._with_causes(self.referee.verdict)
+        return self._verdict
 
     def final_verdict(self) -> Verdict | None:
-        return self.referee.judge_end(self.now(), self.body.pose())
+        self.referee.judge_end(self.now(), self.body.pose())
+        return self.verdict()
+
+    def _with_causes(self, verdict: Verdict) -> Verdict:
+        """The verdict with what the models had done by then: slips and misreads."""
+        causes = {
+            "turns_by_heading": self.referee.turns,
+            "slipped_turns": self.drive.slipped_turns,
+            "misreads": {name: sensor.misreads for name, sensor in self.sensors.items()},
+        }
+        return replace(verdict, details={**verdict.details, **causes})
 
     def pose(self) -> tuple[float, float, float]:
         return self.body.pose()

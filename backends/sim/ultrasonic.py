@@ -42,6 +42,7 @@ class Ultrasonic:
         self.rays = [(math.cos(a), math.sin(a)) for a in angles]  # unit vectors, robot frame
         self._min_cos_incidence = math.cos(math.radians(model.max_incidence_deg))
         self.reading = NOTHING_IN_RANGE_CM
+        self.misreads = 0  # spurious readings so far, for the verdict's details
 
     def echo_cm(self, x: float, y: float, angle_rad: float) -> float | None:
         """Noise-free distance of the nearest echo for the robot at (x, y, angle), or None."""
@@ -70,6 +71,7 @@ class Ultrasonic:
         m = self.model
         rng = self.rng
         if m.misread_probability > 0.0 and rng.random() < m.misread_probability:
+            self.misreads += 1
             if rng.random() < 0.5:
                 self.reading = NOTHING_IN_RANGE_CM
             else:
