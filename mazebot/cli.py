@@ -8,10 +8,11 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from mazebot.errors import MazebotError
+from mazebot.errors import MazebotError, RunFault
 from mazebot.outcome import Outcome
 
 EXIT_BAD_INPUT = 2
+EXIT_FAULT = 3
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -22,7 +23,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MazebotError as error:
         for problem in error.problems:
             print(f"mazebot: error: {problem}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return EXIT_FAULT if isinstance(error, RunFault) else EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
 
@@ -219,9 +220,15 @@ def _print_outcome(outcome: Outcome) -> None:
     table = Table(title="mazebot run", show_header=False)
     table.add_column(style="bold")
     table.add_column()
-    for key, value in outcome.as_dict().items():
-        if value not in (None, {}):
+    data = outcome.as_dict()
+    details = data.pop("details")
+    for key, value in data.items():
+        if value is not None:
             table.add_row(key, str(value))
+    for key, value in details.items():
+        if isinstance(value, dict):
+            value = ", ".join(f"{k} {v}" for k, v in value.items())
+        table.add_row(f"  {key}", str(value), style="dim")
     Console().print(table)
 
 

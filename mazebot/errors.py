@@ -48,6 +48,11 @@ class MazebotError(Exception):
         return cls([Problem(mark, message, path)])
 
 
+class RunFault(MazebotError):
+    """A run cut short by a fault of the world, not of the input: a lost link to the brick,
+    a device gone mid-run. `mazebot run` says so in one line and exits 3."""
+
+
 class Problems:
     """Collects problems while a file is checked; `raise_if_any` rejects it as a whole."""
 

@@ -1,0 +1,193 @@
+"""The RPyC link to the brick: addresses, an unreachable server, and a link lost mid-run.
+
+The server is ev3dev's stock `rpyc_classic` on 127.0.0.1, in a process of its own, with
+its ev3dev2 pointed at an emulated sysfs (`FakeBrick`, from test_ev3_backend).
+"""
+
+from __future__ import annotations
+
+import ast
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from test_ev3_backend import (
+    FAST,
+    HILL_CLIMB,
+    ROOT,
+    SERVER_PYTHON,
+    FakeBrick,
+    Stepped,
+    braked,
+    point_server_at,
+    start_rpyc_classic,
+    start_server,
+)
+
+from backends.ev3 import Ev3Backend, Ev3Robot, parse_address
+from mazebot.cli import main
+from mazebot.errors import MazebotError
+from mazebot.profile import RobotProfile
+from mazebot.robot import BackendOptions
+
+BRICK_SERVER = ROOT / "backends" / "ev3" / "brick_server.py"
+LOST_HERE = "lost the connection to the EV3 at 127.0.0.1:{port} while {what}"
+
+
+@pytest.mark.parametrize(
+    ("address", "expected"),
+    [
+        ("ev3dev.local", ("ev3dev.local", 18812)),
+        ("192.168.1.20:1234", ("192.168.1.20", 1234)),
+        ("[::1]:5000", ("::1", 5000)),
+    ],
+)
+def test_an_address_is_a_host_and_maybe_a_port(address: str, expected: tuple[str, int]) -> None:
+    assert parse_address(address) == expected
+
+
+@pytest.mark.parametrize("address", ["", "ev3dev:port", "ev3dev:99999", "ev3dev/x", ":18812"])
+def test_a_bad_address_is_bad_input(address: str) -> None:
+    with pytest.raises(MazebotError, match="expected HOST or HOST:PORT"):
+        parse_address(address)
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def test_no_server_is_a_clear_error(paper_robot: RobotProfile) -> None:
+    port = free_port()
+    with pytest.raises(MazebotError, match=f"cannot reach an RPyC server at 127.0.0.1:{port}"):
+        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+
+
+def test_a_server_that_does_not_speak_this_rpyc_is_a_clear_error(
+    paper_robot: RobotProfile,
+) -> None:
+    with socket.socket() as listener:  # it hangs up at once: no rpyc handshake
+        listener.bind(("127.0.0.1", 0))
+        listener.listen(1)
+        port = listener.getsockname()[1]
+        hang_up = threading.Thread(target=lambda: listener.accept()[0].close())
+        hang_up.start()
+        with pytest.raises(MazebotError, match=r"does not answer as rpyc .* the brick needs rpyc"):
+            Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+        hang_up.join()
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[tuple[Any, int, FakeBrick]]:
+    """A server of this test's own (it may be killed), its ev3dev2 on the paper's brick."""
+    process, port = start_rpyc_classic(tmp_path / "server.log")
+    brick = FakeBrick.paper(tmp_path / "class")
+    point_server_at(port, brick.root)
+    yield process, port, brick
+    process.kill()
+    process.wait(5)
+
+
+def test_a_lost_link_stops_the_motors_through_a_new_connection(
+    server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile, make_tree: Any, run_tree: Any
+) -> None:
+    _, port, brick = server
+    ev3 = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    assert ev3.link is not None
+    robot = Stepped(ev3, brick)
+    robot.hooks[20] = ev3.link.connection.close  # as a broken socket would, mid-run
+    with pytest.raises(MazebotError) as caught:
+        run_tree(make_tree(HILL_CLIMB, **FAST), robot, tick_s=0.02, time_limit_s=5.0)
+    message = str(caught.value)
+    assert message.startswith(LOST_HERE.format(port=port, what=""))
+    assert "(EOFError: stream has been closed)" in message
+    assert message.endswith("the motors were stopped through a new connection")
+    assert "run-forever" in brick.motors["outB"].commands and braked(brick)
+    ev3.close()  # reported already: nothing more to say
+
+
+def test_a_link_lost_at_the_last_stop_is_raised_by_close(
+    server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile
+) -> None:
+    _, port, brick = server
+    robot: Ev3Robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot.set_wheel_speeds(200.0, 200.0)
+    brick.step()
+    assert robot.link is not None
+    robot.link.connection.close()
+    with pytest.raises(MazebotError, match="while stopping the left motor on outB") as caught:
+        robot.stop()  # the runner mutes this one, so that the first error is the one shown
+    brick.step()
+    assert braked(brick)
+    with pytest.raises(MazebotError) as again:
+        robot.close()
+    assert again.value is caught.value
+
+
+def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
+    server: tuple[Any, int, FakeBrick], capsys: pytest.CaptureFixture[str]
+) -> None:
+    process, port, brick = server
+
+    def kill_once_driving() -> None:
+        deadline = time.monotonic() + 10
+        while brick.read("outB", "command") != "run-forever" and time.monotonic() < deadline:
+            time.sleep(0.01)
+        process.kill()
+
+    killer = threading.Thread(target=kill_once_driving)
+    killer.start()
+    args = ["run", str(HILL_CLIMB), "--backend", "ev3", "--address", f"127.0.0.1:{port}"]
+    code = main([*args, "--time-limit-s", "10"])
+    killer.join()
+    err = capsys.readouterr().err
+    assert code == 3  # a fault of the world, not of the input: a message, no traceback
+    assert err.startswith("mazebot: error: " + LOST_HERE.format(port=port, what="reading sensor"))
+    assert "the motors could not be stopped (cannot reconnect: " in err
+    assert "keep their last command on the brick" in err and "Traceback" not in err
+    assert brick.read("outB", "command") == "run-forever"  # and so they do
+
+
+def wait_for_stop(brick: FakeBrick, port: str = "outB", within_s: float = 5.0) -> float:
+    """Seconds until `stop` is written to the motor on `port`."""
+    start = time.monotonic()
+    while brick.read(port, "command") != "stop":
+        assert time.monotonic() - start < within_s, "the motor was not stopped"
+        time.sleep(0.01)
+    return time.monotonic() - start
+
+
+def test_the_brick_server_brakes_when_the_pc_goes_quiet_or_away(
+    tmp_path: Path, paper_robot: RobotProfile
+) -> None:
+    command = [SERVER_PYTHON, str(BRICK_SERVER), "--host", "127.0.0.1", "--port", "0"]
+    process, port = start_server([*command, "--quiet-s", "0.3"], tmp_path / "server.log")
+    try:
+        brick = FakeBrick.paper(tmp_path / "class")
+        point_server_at(port, brick.root)  # that client leaves at once: all motors brake
+        wait_for_stop(brick)
+        robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+        robot.set_wheel_speeds(300.0, 300.0)
+        brick.step()
+        assert brick.motors["outB"].running
+        assert wait_for_stop(brick) > 0.25  # 0.3 s without a request
+        brick.step()
+        robot.set_wheel_speeds(200.0, 200.0)
+        brick.step()
+        assert robot.link is not None and brick.motors["outC"].running
+        robot.link.close()  # as when mazebot is killed: the socket closes
+        wait_for_stop(brick, "outC")
+        brick.step()
+        assert braked(brick)
+    finally:
+        process.kill()
+        process.wait(5)
+
+
+def test_the_brick_server_runs_on_the_bricks_python_3_7() -> None:
+    ast.parse(BRICK_SERVER.read_text(), feature_version=(3, 7))  # ev3dev-buster: no walrus
