@@ -20,7 +20,7 @@ from mazebot.compiler import CompiledTree
 from mazebot.context import RunContext
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
-from mazebot.robot import Robot
+from mazebot.robot import Robot, Verdict
 from mazebot.trace import STATUS_LETTERS, TraceWriter
 
 
@@ -81,42 +81,42 @@ class Runner:
             elapsed = robot.now() - start
             ending = self._ending(elapsed)
             if ending is not None:
-                outcome, reason, judged_by, turn, details = ending
+                verdict, judged_by = ending
+                failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
                 return Outcome(
-                    outcome,
-                    reason,
+                    verdict.outcome,
+                    verdict.reason,
                     elapsed,
                     ticks,
                     ctx.stats.turns,
                     distance,
                     judged_by,
-                    turn,
-                    details,
+                    failed_at,
+                    verdict.details,
                 )
             deadline += self.tick_s
             robot.advance(deadline)
 
-    def _ending(self, elapsed: float) -> tuple[str, str, str, int | None, dict[str, Any]] | None:
-        """(outcome, reason, judged by, failed at turn, details) when the run is over, else None."""
-        verdict = self.robot.verdict()
+    def _ending(self, elapsed: float) -> tuple[Verdict, str] | None:
+        """How the run ended and who judged it (referee, tree or runner), or None."""
         root = self.tree.root
+        verdict = self.robot.verdict()
         if verdict is None and root.status == Status.SUCCESS:
-            verdict = self.robot.final_verdict()
+            verdict = self.robot.final_verdict()  # did it really get out?
         if verdict is not None:
-            failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
-            return verdict.outcome, verdict.reason, "referee", failed_at, verdict.details
+            return verdict, "referee"
         if root.status == Status.SUCCESS:
-            return "escaped", "the tree succeeded", "tree", None, {}
+            return Verdict("escaped", "the tree succeeded"), "tree"
         if root.status == Status.FAILURE:
             tip = root.tip()
             where = (
                 f" at {tip.name}: {tip.feedback_message}" if tip and tip.feedback_message else ""
             )
-            return "failed", f"the tree failed{where}", "tree", None, {}
+            return Verdict("failed", f"the tree failed{where}"), "tree"
         if self.interrupted:
-            return "interrupted", self.interrupted, "runner", None, {}
+            return Verdict("interrupted", self.interrupted), "runner"
         if elapsed >= self.time_limit_s:
-            return "timeout", f"no result after {self.time_limit_s:g} s", "runner", None, {}
+            return Verdict("timeout", f"no result after {self.time_limit_s:g} s"), "runner"
         return None
 
     def _shutdown(self) -> None:
