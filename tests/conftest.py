@@ -5,7 +5,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+import os
+
 import pytest
+from hypothesis import settings
 
 from backends.mock import MockRobot, parse_scenario
 from mazebot.compiler import CompiledTree, compile_tree
@@ -15,6 +18,12 @@ from mazebot.profile import RobotProfile, load_profile
 from mazebot.runner import Runner
 from mazebot.source import load_text
 from mazebot.trace import TraceWriter
+
+# In CI the property tests replay the same examples every run, so a landing never hangs on
+# a random draw; on a developer's machine they keep exploring.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
