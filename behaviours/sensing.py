@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from py_trees.common import Status
 
 from mazebot.node import Leaf
@@ -71,7 +73,10 @@ class OutOfMaze(Condition):
     )
     open_cm: float
     for_s: float
-    open_since: float | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        super().setup(**kwargs)
+        self.open_since: float | None = None  # per run: a new run's clock starts again
 
     def update(self) -> Status:
         ctx = self.ctx

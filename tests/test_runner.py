@@ -187,3 +187,13 @@ trees:
 def test_a_count_below_minus_one_is_rejected(make_tree) -> None:
     with pytest.raises(MazebotError, match="port 'num_cycles': expected at least -1, got -3"):
         make_tree("trees:\n  Main:\n    Repeat: {num_cycles: -3, child: Stop}\n")
+
+
+def test_a_compiled_tree_runs_again_from_a_clean_state(make_tree, make_mock, run_tree) -> None:
+    tree = make_tree(HILL_CLIMB)
+    late = "segments:\n  - sensors: {front: 200, left: 12, right: 12}\n    ends_after_s: 20\n"
+    run_tree(tree, make_mock(late + "  - sensors: {}\n"))
+    again = run_tree(tree, make_mock("segments:\n  - sensors: {}\n"))
+    fresh = run_tree(make_tree(HILL_CLIMB), make_mock("segments:\n  - sensors: {}\n"))
+    assert again == fresh  # nothing of the first run (e.g. OutOfMaze's open time) carries over
+    assert again.time_s < 2.0
