@@ -15,6 +15,7 @@ from typing import Any
 import pymunk
 
 from backends.sim.world import ROBOT_CATEGORY
+from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile
 
 G_CM_S2 = 981.0
@@ -65,8 +66,9 @@ class RobotBody:
         gear.max_bias = 0.0
         gear.max_force = grip * profile.track_width_cm / 2.0  # a torque: grip at the wheels
         space.add(self.body, self.shape, self.control, pivot, gear)
-        self._cm_per_deg = math.pi * profile.wheel_diameter_cm / 360.0
-        self._rad_per_spin_deg = 2.0 * self._cm_per_deg / profile.track_width_cm
+        kinematics = Kinematics.of(profile)  # the same conversions the behaviours use
+        self._cm_per_deg = kinematics.cm_per_wheel_deg
+        self._rad_per_spin_deg = 2.0 * self._cm_per_deg / kinematics.track_width_cm
 
     def drive(self, forward_deg_s: float, spin_deg_s: float) -> None:
         """Move the control body for wheel speeds: forward, and half right minus left."""

@@ -93,10 +93,9 @@ class Referee:
         r = self.rules
         x, y, heading_deg = pose
         self._count_turns(heading_deg)
-        if self.maze.is_escaped(x, y):
-            return self._end(
-                "escaped", time_s, _where(x, y, heading_deg), f"escaped after {self.turns} turns"
-            )
+        escaped = self._escaped(time_s, x, y, heading_deg)
+        if escaped is not None:
+            return escaped
         if wall_force_n > r.collision_force_n:
             self.contact_s += r.sample_period_s
             if self._pressed is None or _moved(self._pressed, x, y) >= r.collision_travel_cm:
@@ -138,15 +137,22 @@ class Referee:
         if self.verdict is not None:
             return self.verdict
         x, y, heading_deg = pose
-        where = _where(x, y, heading_deg)
-        if self.maze.is_escaped(x, y):
-            return self._end("escaped", time_s, where, f"escaped after {self.turns} turns")
+        escaped = self._escaped(time_s, x, y, heading_deg)
+        if escaped is not None:
+            return escaped
         cell = self.maze.cell_of(x, y)
         return self._fail(
             "false_exit",
             time_s,
-            {**where, "cell": list(cell) if cell else None},
+            {**_where(x, y, heading_deg), "cell": list(cell) if cell else None},
             f"the tree stopped, taking the robot to be out, in cell {cell}",
+        )
+
+    def _escaped(self, time_s: float, x: float, y: float, heading_deg: float) -> Verdict | None:
+        if not self.maze.is_escaped(x, y):
+            return None
+        return self._end(
+            "escaped", time_s, _where(x, y, heading_deg), f"escaped after {self.turns} turns"
         )
 
     def _count_turns(self, heading_deg: float) -> None:
