@@ -7,6 +7,7 @@ its ev3dev2 pointed at an emulated sysfs (`FakeBrick`, from test_ev3_backend).
 from __future__ import annotations
 
 import ast
+import re
 import socket
 import threading
 import time
@@ -147,7 +148,10 @@ def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
     killer.join()
     err = capsys.readouterr().err
     assert code == 3  # a fault of the world, not of the input: a message, no traceback
-    assert err.startswith("mazebot: error: " + LOST_HERE.format(port=port, what="reading sensor"))
+    # the kill lands during one of the calls a tick makes, whichever the race picks
+    during = r"(reading sensor '\w+' on in\d|reading the wheel positions|driving the motors) \("
+    lost_here = re.escape("mazebot: error: " + LOST_HERE.format(port=port, what=""))
+    assert re.match(lost_here + during, err), err
     assert "the motors could not be stopped (cannot reconnect: " in err
     assert "keep their last command on the brick" in err and "Traceback" not in err
     assert brick.read("outB", "command") == "run-forever"  # and so they do
