@@ -3,8 +3,14 @@
 `NODES` is what the `mazebot.behaviours` entry point `core` registers.
 """
 
-from behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
-from behaviours.sensing import OutOfMaze, ReadSensor, SensorAbove, SensorBelow, SensorGreater
+from mazebot.behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
+from mazebot.behaviours.sensing import (
+    OutOfMaze,
+    ReadSensor,
+    SensorAbove,
+    SensorBelow,
+    SensorGreater,
+)
 
 NODES = (
     DriveUntil,

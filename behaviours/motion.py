@@ -6,9 +6,9 @@ kinematics; near the target the speed falls off so the robot stops on the mark.
 
 from __future__ import annotations
 
+from mazebot.behaviours.action import Action, timeout_port
 from py_trees.common import Status
 
-from behaviours.action import Action, timeout_port
 from mazebot.node import Leaf
 from mazebot.ports import In
 

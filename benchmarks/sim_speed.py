@@ -18,8 +18,8 @@ import time
 from pathlib import Path
 
 from bare import bare_run
+from mazebot.backends.sim.backend import PHYSICS_DT
 
-from backends.sim.backend import PHYSICS_DT
 from mazebot.maze import load_maze
 from mazebot.profile import load_profile
 from mazebot.session import RunSettings, run

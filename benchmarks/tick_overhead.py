@@ -19,11 +19,11 @@ from pathlib import Path
 
 import py_trees
 from bare import paper_shape, trivial_hill_climb
+from mazebot.backends.mock import DEFAULT_SCENARIO, MockRobot, load_scenario
+from mazebot.behaviours import DriveDistance, DriveUntil, OutOfMaze, SensorGreater, Stop, Turn
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
-from backends.mock import DEFAULT_SCENARIO, MockRobot, load_scenario
-from behaviours import DriveDistance, DriveUntil, OutOfMaze, SensorGreater, Stop, Turn
 from mazebot.blackboard import RunBlackboard
 from mazebot.compiler import compile_tree
 from mazebot.context import RunContext

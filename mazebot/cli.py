@@ -39,7 +39,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a tree on a backend and print the outcome")
-    run.add_argument("tree", help="tree file, e.g. trees/hill_climb.yaml")
+    run.add_argument("tree", help="tree file, or the name of a shipped tree (hill_climb)")
     _add_run_options(run)
     run.add_argument("--trace", metavar="FILE", help="write one JSON line a tick to FILE")
     run.add_argument(
@@ -89,6 +89,12 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("--output", "-o", metavar="FILE", help="write to FILE instead of stdout")
     export.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     export.set_defaults(command=_export)
+
+    examples = sub.add_parser(
+        "examples", help="copy the shipped trees, mazes, robots and scenarios into DIR to edit"
+    )
+    examples.add_argument("dir", metavar="DIR")
+    examples.set_defaults(command=_examples)
     return parser
 
 
@@ -96,7 +102,7 @@ EXPORT_FORMATS = ("ascii", "dot", "svg", "png", "mermaid", "btcpp-xml")
 
 
 def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> None:
-    from mazebot.project import DEFAULT_ROBOT
+    from mazebot.examples import DEFAULT_ROBOT
 
     parser.add_argument("--backend", default="sim", help="mock, sim or ev3 (default: sim)")
     if mazes:
@@ -147,14 +153,15 @@ def _positive(text: str) -> float:
 
 def _settings(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from mazebot.compiler import parse_overrides
+    from mazebot.examples import find
     from mazebot.session import RunSettings
 
     return RunSettings(
-        tree=args.tree,
+        tree=str(find(args.tree, "trees")),
         backend=args.backend,
-        maze=args.maze,
-        robot=args.robot,
-        scenario=args.scenario,
+        maze=args.maze and str(find(args.maze, "mazes")),
+        robot=str(find(args.robot, "robots")),
+        scenario=args.scenario and str(find(args.scenario, "scenarios")),
         seed=args.seed,
         preset=args.preset,
         address=args.address,
@@ -190,12 +197,13 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _trials(args: argparse.Namespace) -> int:
+    from mazebot.examples import find
     from mazebot.trials import TrialsInterrupted, format_table, run_trials, summarise, to_json
 
     try:
         rows = run_trials(
             _settings(args),
-            args.mazes or [None],
+            [str(find(maze, "mazes")) for maze in args.mazes] or [None],
             args.n,
             seed=args.seed,
             jobs=args.jobs,
@@ -233,15 +241,15 @@ def _print_outcome(outcome: Outcome) -> None:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from mazebot.examples import DEFAULT_ROBOT, find
     from mazebot.profile import load_profile
-    from mazebot.project import DEFAULT_ROBOT
     from mazebot.validate import validate_file
 
-    sensors = load_profile(args.robot or DEFAULT_ROBOT).sensor_names
+    sensors = load_profile(find(args.robot, "robots") if args.robot else DEFAULT_ROBOT).sensor_names
     failed = False
     for file in args.files:
         try:
-            kind = validate_file(Path(file), sensors)
+            kind = validate_file(find(file), sensors)
         except MazebotError as error:
             failed = True
             for problem in error.problems:
@@ -265,11 +273,29 @@ def _nodes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _examples(args: argparse.Namespace) -> int:
+    from mazebot.examples import copy_examples
+
+    target = Path(args.dir)
+    try:
+        copied, kept = copy_examples(target)
+    except OSError as exc:
+        raise MazebotError(f"{target}: cannot copy the examples: {exc.strerror}") from None
+    print(f"copied {len(copied)} example files into {target}")
+    if kept:
+        print(
+            f"kept {len(kept)} files already there: {', '.join(map(str, kept[:5]))}"
+            + (" ..." if len(kept) > 5 else "")
+        )
+    return 0
+
+
 def _export(args: argparse.Namespace) -> int:
     from mazebot.compiler import compile_tree, parse_overrides
+    from mazebot.examples import find
     from mazebot.export import export
 
-    tree = compile_tree(args.tree, parse_overrides(args.set))
+    tree = compile_tree(find(args.tree, "trees"), parse_overrides(args.set))
     data = export(tree, args.format)
     if args.output:
         out = Path(args.output)

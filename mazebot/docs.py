@@ -190,6 +190,4 @@ def write_generated(root: Path) -> None:
 
 
 if __name__ == "__main__":
-    from mazebot.project import ROOT
-
-    write_generated(ROOT)
+    write_generated(Path(__file__).resolve().parent.parent)  # the checkout's docs/

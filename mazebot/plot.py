@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mazebot.errors import MazebotError
+from mazebot.examples import DEFAULT_MAZE, DEFAULT_ROBOT, find
 from mazebot.maze import Maze, Wall, load_maze
 from mazebot.profile import Body, RobotProfile, load_profile
-from mazebot.project import DEFAULT_MAZE, DEFAULT_ROBOT, ROOT
 from mazebot.robot import NOTHING_IN_RANGE_CM
 from mazebot.trace import read_trace
 
@@ -94,16 +94,10 @@ def load_run(
         )
     if maze is None:
         maze_file = header.get("maze") or (DEFAULT_MAZE if header.get("backend") == "sim" else None)
-        maze = load_maze(_find(maze_file)) if maze_file else None
+        maze = load_maze(find(maze_file, "mazes")) if maze_file else None
     if profile is None:
-        profile = load_profile(_find(header.get("robot") or DEFAULT_ROBOT))
+        profile = load_profile(find(header.get("robot") or DEFAULT_ROBOT, "robots"))
     return Run(header, ticks, outcome, maze, profile)
-
-
-def _find(path: str | Path) -> Path:
-    """A file named in a header: as written (relative to here), else in the project."""
-    path = Path(path)
-    return path if path.exists() or path.is_absolute() else ROOT / path
 
 
 # -- what happened when

@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mazebot.compiler import compile_tree
+from mazebot.examples import DEFAULT_ROBOT
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
 from mazebot.profile import load_profile
-from mazebot.project import DEFAULT_ROBOT
 from mazebot.registry import Registry, default_registry
 from mazebot.robot import BackendOptions
 from mazebot.runner import Runner

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 from hypothesis import settings
+from mazebot.backends.mock import MockRobot, parse_scenario
 
-from backends.mock import MockRobot, parse_scenario
 from mazebot.compiler import CompiledTree, compile_tree
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome

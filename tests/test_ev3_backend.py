@@ -22,8 +22,8 @@ from typing import Any
 
 import pytest
 import rpyc
+from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
 
-from backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
 from mazebot.errors import MazebotError
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile, SensorMount

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from mazebot.backends.ev3 import Ev3Backend, Ev3Robot, parse_address
 from test_ev3_backend import (
     FAST,
     HILL_CLIMB,
@@ -29,7 +30,6 @@ from test_ev3_backend import (
     start_server,
 )
 
-from backends.ev3 import Ev3Backend, Ev3Robot, parse_address
 from mazebot.cli import main
 from mazebot.errors import MazebotError
 from mazebot.profile import RobotProfile

@@ -8,8 +8,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 import pytest
-
-from backends.mock import (
+from mazebot.backends.mock import (
     DEFAULT_SCENARIO,
     SCENARIOS_DIR,
     Command,
@@ -23,6 +22,7 @@ from backends.mock import (
     load_scenario,
     parse_scenario,
 )
+
 from mazebot.errors import MazebotError
 from mazebot.kinematics import Kinematics
 from mazebot.profile import Body, RobotProfile, SensorMount, load_profile

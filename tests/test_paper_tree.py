@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from mazebot.backends.mock import MockRobot
 
-from backends.mock import MockRobot
 from mazebot.kinematics import Kinematics
 from mazebot.trace import read_trace
 
@@ -98,7 +98,7 @@ def test_in_open_space_from_the_start_it_only_drives_clear(make_tree, make_mock,
 
 
 def test_the_paper_scenario_escapes_after_six_turns(make_tree, paper_robot, run_tree) -> None:
-    from backends.mock import DEFAULT_SCENARIO, load_scenario
+    from mazebot.backends.mock import DEFAULT_SCENARIO, load_scenario
 
     robot = MockRobot(paper_robot, load_scenario(DEFAULT_SCENARIO, paper_robot.sensor_names))
     outcome = run_tree(make_tree(HILL_CLIMB), robot)

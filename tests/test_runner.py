@@ -9,9 +9,9 @@ import signal
 from pathlib import Path
 
 import pytest
+from mazebot.backends.mock import MockRobot
 from py_trees.common import Status
 
-from backends.mock import MockRobot
 from mazebot.errors import MazebotError
 from mazebot.trace import read_trace
 

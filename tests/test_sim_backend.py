@@ -8,8 +8,8 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from mazebot.backends.sim import DEFAULT_MAZE, SimBackend, SimRobot
 
-from backends.sim import DEFAULT_MAZE, SimBackend, SimRobot
 from mazebot.errors import MazebotError
 from mazebot.maze import load_maze
 from mazebot.profile import load_profile
@@ -24,7 +24,7 @@ PROFILE = load_profile(ROOT / "robots" / "ev3_paper.yaml")
 DRIVE = textwrap.dedent(
     """
     import sys
-    from backends.sim import SimBackend
+    from mazebot.backends.sim import SimBackend
     from mazebot.profile import load_profile
     from mazebot.robot import BackendOptions
 

@@ -6,8 +6,8 @@ import math
 from dataclasses import replace
 
 import pytest
+from mazebot.backends.sim import SimRobot
 
-from backends.sim import SimRobot
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze, Pose, Wall
 from mazebot.profile import RobotProfile, load_profile

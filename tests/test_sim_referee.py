@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from mazebot.backends.sim import Referee, SimRobot
+from mazebot.backends.sim.referee import ordinal
 
-from backends.sim import Referee, SimRobot
-from backends.sim.referee import ordinal
 from mazebot.maze import Maze, Pose, Wall, parse_maze
 from mazebot.profile import load_profile
 

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from mazebot.backends.sim import SimRobot
 
-from backends.sim import SimRobot
 from mazebot.errors import MazebotError
 from mazebot.maze import Maze, Pose, Wall
 from mazebot.profile import RobotProfile, load_profile

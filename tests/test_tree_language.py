@@ -15,10 +15,10 @@ from typing import Any
 
 import py_trees
 import pytest
+from mazebot.backends.mock import Constant, MockRobot, Scenario, Segment, Steps
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
-from backends.mock import Constant, MockRobot, Scenario, Segment, Steps
 from mazebot.blackboard import RunBlackboard
 from mazebot.cli import main as mazebot_main
 from mazebot.compiler import CompiledTree, compile_tree, parse_overrides

@@ -6,8 +6,9 @@ an address it drives a brick's ev3dev2 over RPyC. Wiring, setup and safety: docs
 
 from __future__ import annotations
 
-from backends.ev3.link import Link, parse_address
-from backends.ev3.robot import Ev3dev2Modules, Ev3Robot
+from mazebot.backends.ev3.link import Link, parse_address
+from mazebot.backends.ev3.robot import Ev3dev2Modules, Ev3Robot
+
 from mazebot.robot import BackendOptions
 
 

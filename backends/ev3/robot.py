@@ -1,7 +1,7 @@
 """The EV3 robot: two large motors and ultrasonic sensors, through python-ev3dev2.
 
 The same code drives the devices of the ev3dev2 modules imported here (on the brick) and
-those of a brick's modules reached over RPyC (`backends.ev3.link`): both are module sets.
+those of a brick's modules reached over RPyC (`mazebot.backends.ev3.link`): both are module sets.
 Every failure of a device or of the link becomes a MazebotError that names the device, its
 port and what was expected; a lost link is reported with whether the motors could be stopped.
 """
@@ -22,7 +22,7 @@ from mazebot.profile import RobotProfile, SensorMount
 from mazebot.robot import Verdict, checked_reading
 
 if TYPE_CHECKING:
-    from backends.ev3.link import Link
+    from mazebot.backends.ev3.link import Link
 
 MODULES = ("ev3dev2.motor", "ev3dev2.sensor", "ev3dev2.sensor.lego")
 """The names of the Ev3dev2Modules fields' modules, in order."""

@@ -3,7 +3,7 @@
 For unit tests and a demo without hardware; the scenario format is in docs/mock.md.
 """
 
-from backends.mock.robot import (
+from mazebot.backends.mock.robot import (
     DEFAULT_SCENARIO,
     SCENARIOS_DIR,
     Command,
@@ -11,7 +11,7 @@ from backends.mock.robot import (
     MockRobot,
     Odometry,
 )
-from backends.mock.script import (
+from mazebot.backends.mock.script import (
     Constant,
     Ramp,
     Reading,

@@ -9,17 +9,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import NamedTuple
 
-from backends.mock.script import Scenario, load_scenario
+from mazebot.backends.mock.script import Scenario, load_scenario
+
 from mazebot.errors import MazebotError, unknown
+from mazebot.examples import DEFAULT_SCENARIO
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile
 from mazebot.robot import BackendFactory, BackendOptions, Verdict
 
-SCENARIOS_DIR = Path(__file__).resolve().parents[2] / "scenarios"  # the project root's
-DEFAULT_SCENARIO = SCENARIOS_DIR / "paper.yaml"
+SCENARIOS_DIR = DEFAULT_SCENARIO.parent
 
 _EPS_S = 1e-9  # a segment end this close past the end of an advance still happens in it
 

@@ -6,15 +6,12 @@ escapes, collisions, stuck robots and loops. The model is described in docs/simu
 
 from __future__ import annotations
 
-from pathlib import Path
+from mazebot.backends.sim.backend import PHYSICS_DT, SimRobot
+from mazebot.backends.sim.referee import Referee, Rules
 
-from backends.sim.backend import PHYSICS_DT, SimRobot
-from backends.sim.referee import Referee, Rules
+from mazebot.examples import DEFAULT_MAZE
 from mazebot.maze import load_maze
 from mazebot.robot import BackendOptions
-
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_MAZE = PROJECT_ROOT / "mazes" / "paper.yaml"
 
 
 def SimBackend(options: BackendOptions) -> SimRobot:

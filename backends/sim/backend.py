@@ -13,11 +13,12 @@ import math
 import random
 from dataclasses import replace
 
-from backends.sim.body import RobotBody
-from backends.sim.motors import Drive
-from backends.sim.referee import Referee, Rules
-from backends.sim.ultrasonic import Ultrasonic
-from backends.sim.world import build_space
+from mazebot.backends.sim.body import RobotBody
+from mazebot.backends.sim.motors import Drive
+from mazebot.backends.sim.referee import Referee, Rules
+from mazebot.backends.sim.ultrasonic import Ultrasonic
+from mazebot.backends.sim.world import build_space
+
 from mazebot.errors import MazebotError, unknown
 from mazebot.maze import Maze
 from mazebot.profile import RobotProfile

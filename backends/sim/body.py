@@ -13,8 +13,8 @@ from collections.abc import Callable
 from typing import Any
 
 import pymunk
+from mazebot.backends.sim.world import ROBOT_CATEGORY
 
-from backends.sim.world import ROBOT_CATEGORY
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile
 

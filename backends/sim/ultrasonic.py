@@ -16,8 +16,8 @@ import math
 import random
 
 import pymunk
+from mazebot.backends.sim.world import WALLS_ONLY
 
-from backends.sim.world import WALLS_ONLY
 from mazebot.profile import SensorMount, UltrasonicModel
 from mazebot.robot import NOTHING_IN_RANGE_CM
 
