@@ -102,7 +102,7 @@ EXPORT_FORMATS = ("ascii", "dot", "svg", "png", "mermaid", "btcpp-xml")
 
 
 def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> None:
-    from mazebot.examples import DEFAULT_ROBOT
+    from mazebot.shipped import DEFAULT_ROBOT
 
     parser.add_argument("--backend", default="sim", help="mock, sim or ev3 (default: sim)")
     if mazes:
@@ -153,7 +153,7 @@ def _positive(text: str) -> float:
 
 def _settings(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from mazebot.compiler import parse_overrides
-    from mazebot.examples import find
+    from mazebot.shipped import find
     from mazebot.session import RunSettings
 
     return RunSettings(
@@ -197,7 +197,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _trials(args: argparse.Namespace) -> int:
-    from mazebot.examples import find
+    from mazebot.shipped import find
     from mazebot.trials import TrialsInterrupted, format_table, run_trials, summarise, to_json
 
     try:
@@ -241,7 +241,7 @@ def _print_outcome(outcome: Outcome) -> None:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from mazebot.examples import DEFAULT_ROBOT, find
+    from mazebot.shipped import DEFAULT_ROBOT, find
     from mazebot.profile import load_profile
     from mazebot.validate import validate_file
 
@@ -274,7 +274,7 @@ def _nodes(args: argparse.Namespace) -> int:
 
 
 def _examples(args: argparse.Namespace) -> int:
-    from mazebot.examples import copy_examples
+    from mazebot.shipped import copy_examples
 
     target = Path(args.dir)
     try:
@@ -292,7 +292,7 @@ def _examples(args: argparse.Namespace) -> int:
 
 def _export(args: argparse.Namespace) -> int:
     from mazebot.compiler import compile_tree, parse_overrides
-    from mazebot.examples import find
+    from mazebot.shipped import find
     from mazebot.export import export
 
     tree = compile_tree(find(args.tree, "trees"), parse_overrides(args.set))

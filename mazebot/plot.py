@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mazebot.errors import MazebotError
-from mazebot.examples import DEFAULT_MAZE, DEFAULT_ROBOT, find
 from mazebot.maze import Maze, Wall, load_maze
 from mazebot.profile import Body, RobotProfile, load_profile
 from mazebot.robot import NOTHING_IN_RANGE_CM
+from mazebot.shipped import DEFAULT_MAZE, DEFAULT_ROBOT, find
 from mazebot.trace import read_trace
 
 if TYPE_CHECKING:

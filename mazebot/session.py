@@ -6,13 +6,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mazebot.compiler import compile_tree
-from mazebot.examples import DEFAULT_ROBOT
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
 from mazebot.profile import load_profile
 from mazebot.registry import Registry, default_registry
 from mazebot.robot import BackendOptions
 from mazebot.runner import Runner
+from mazebot.shipped import DEFAULT_ROBOT
 from mazebot.trace import TraceWriter
 
 

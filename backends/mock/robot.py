@@ -14,10 +14,10 @@ from typing import NamedTuple
 from mazebot.backends.mock.script import Scenario, load_scenario
 
 from mazebot.errors import MazebotError, unknown
-from mazebot.examples import DEFAULT_SCENARIO
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile
 from mazebot.robot import BackendFactory, BackendOptions, Verdict
+from mazebot.shipped import DEFAULT_SCENARIO
 
 SCENARIOS_DIR = DEFAULT_SCENARIO.parent
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 from mazebot.backends.sim.backend import PHYSICS_DT, SimRobot
 from mazebot.backends.sim.referee import Referee, Rules
 
-from mazebot.examples import DEFAULT_MAZE
 from mazebot.maze import load_maze
 from mazebot.robot import BackendOptions
+from mazebot.shipped import DEFAULT_MAZE
 
 
 def SimBackend(options: BackendOptions) -> SimRobot:
