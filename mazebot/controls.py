@@ -15,8 +15,8 @@ from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
 from mazebot.context import RunContext
+from mazebot.node_type import NodeType
 from mazebot.ports import In
-from mazebot.registry import NodeType
 
 
 class Parallel(py_trees.composites.Parallel):

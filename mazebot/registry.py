@@ -7,73 +7,15 @@ third-party package adds nodes exactly as mazebot does. A tree never names an im
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from collections.abc import Iterable
 from importlib.metadata import EntryPoint, entry_points
 from typing import Any
 
-from py_trees.behaviour import Behaviour
-
+from mazebot.controls import CONTROLS
 from mazebot.errors import MazebotError, unknown
-from mazebot.ports import In, Port
+from mazebot.node_type import CATEGORIES, SUBTREE, SUBTREE_TYPE, Build, NodeType
 
-Build = Callable[[str, dict[str, Any], list[Behaviour]], Behaviour]
-"""Makes the py_trees object of a node: (name, port values, children) -> behaviour."""
-
-SUBTREE = "SubTree"
-CATEGORIES = ("action", "condition", "control", "decorator", "subtree")
-
-
-@dataclass(frozen=True)
-class NodeType:
-    """One kind of node a tree may use."""
-
-    name: str
-    category: str
-    doc: str
-    build: Build
-    ports: tuple[Port, ...] = ()
-    origin: str = "mazebot"
-
-    @classmethod
-    def control(cls, name: str, doc: str, build: Build, ports: tuple[Port, ...] = ()) -> NodeType:
-        return cls(name, "control", doc, build, ports)
-
-    @classmethod
-    def decorator(cls, name: str, doc: str, build: Build, ports: tuple[Port, ...] = ()) -> NodeType:
-        return cls(name, "decorator", doc, build, ports)
-
-    @classmethod
-    def leaf(cls, leaf_class: Any, origin: str = "mazebot") -> NodeType:
-        """The node type of a `mazebot.node.Leaf` subclass, named after the class."""
-        return cls(
-            name=leaf_class.__name__,
-            category=leaf_class.category,
-            doc=leaf_class.summary(),
-            build=lambda name, values, children: leaf_class(name, values),
-            ports=tuple(leaf_class.ports),
-            origin=origin,
-        )
-
-    @property
-    def children(self) -> tuple[int, int | None]:
-        """How many children it takes: (least, most); None is no limit."""
-        return {"control": (1, None), "decorator": (1, 1)}.get(self.category, (0, 0))
-
-    def port(self, name: str) -> Port | None:
-        return next((p for p in self.ports if p.name == name), None)
-
-
-SUBTREE_TYPE = NodeType(
-    SUBTREE,
-    "subtree",
-    "Runs another tree of the file in place; other ports remap its blackboard entries.",
-    build=lambda name, values, children: children[0],
-    ports=(
-        In("id", str, doc="name of the tree to run"),
-        In("_autoremap", bool, False, doc="share every blackboard entry with the parent"),
-    ),
-)
+__all__ = ["SUBTREE", "Build", "NodeType", "Registry", "default_registry", "discover"]
 
 
 class Registry:
@@ -128,8 +70,6 @@ class Registry:
 
 def discover(extra: Iterable[EntryPoint] = ()) -> Registry:
     """The registry of built-in controls, every installed plugin, and `extra` entry points."""
-    from mazebot.controls import CONTROLS
-
     registry = Registry((*CONTROLS, SUBTREE_TYPE))
     found = [*entry_points(group="mazebot.behaviours"), *entry_points(group="mazebot.backends")]
     for entry_point in sorted([*found, *extra], key=lambda e: (e.group, e.name)):

@@ -7,7 +7,8 @@ an address it drives a brick's ev3dev2 over RPyC. Wiring, setup and safety: docs
 from __future__ import annotations
 
 from mazebot.backends.ev3.link import Link, parse_address
-from mazebot.backends.ev3.robot import Ev3dev2Modules, Ev3Robot
+from mazebot.backends.ev3.modules import Ev3dev2Modules
+from mazebot.backends.ev3.robot import Ev3Robot
 
 from mazebot.robot import BackendOptions
 

@@ -15,7 +15,7 @@ from typing import Any
 from urllib.parse import urlsplit
 
 import rpyc
-from mazebot.backends.ev3.robot import BRAKE, MODULES, Ev3dev2Modules, first_line
+from mazebot.backends.ev3.modules import BRAKE, MODULES, Ev3dev2Modules, first_line
 from rpyc.core.service import ClassicService
 from rpyc.utils.classic import DEFAULT_SERVER_PORT
 from rpyc.utils.factory import connect_stream

@@ -8,14 +8,15 @@ port and what was expected; a lost link is reported with whether the motors coul
 
 from __future__ import annotations
 
-import logging
 import math
 import re
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
+
+from mazebot.backends.ev3.modules import BRAKE, Ev3dev2Modules, first_line
 
 from mazebot.errors import MazebotError, Problems, RunFault, unknown
 from mazebot.profile import RobotProfile, SensorMount
@@ -24,34 +25,8 @@ from mazebot.robot import Verdict, checked_reading
 if TYPE_CHECKING:
     from mazebot.backends.ev3.link import Link
 
-MODULES = ("ev3dev2.motor", "ev3dev2.sensor", "ev3dev2.sensor.lego")
-"""The names of the Ev3dev2Modules fields' modules, in order."""
-
-BRAKE = "brake"
-"""The stop action: the motor terminals are shorted, so the wheels stop within a few degrees."""
-
 US_DIST_CM = "US-DIST-CM"
 """The ultrasonic sensor's mode: continuous distance in tenths of a cm (2550: nothing in range)."""
-
-
-class Ev3dev2Modules(NamedTuple):
-    """The python-ev3dev2 modules the robot uses: imported here, or a brick's over RPyC."""
-
-    motor: Any  # ev3dev2.motor: LargeMotor, OUTPUT_A ...
-    sensor: Any  # ev3dev2.sensor: Sensor, INPUT_1 ...
-    lego: Any  # ev3dev2.sensor.lego: UltrasonicSensor
-
-    @classmethod
-    def local(cls) -> Ev3dev2Modules:
-        """This machine's ev3dev2 (on the brick, or a Raspberry Pi with a BrickPi3 or PiStorms)."""
-        logging.getLogger("ev3dev2.button").setLevel(logging.ERROR)  # no buttons used: no evdev
-        try:
-            import ev3dev2.motor
-            import ev3dev2.sensor
-            import ev3dev2.sensor.lego
-        except Exception as exc:  # ev3dev2 raises a bare Exception on an unknown platform
-            raise MazebotError(f"cannot load python-ev3dev2 here: {first_line(exc)}") from exc
-        return cls(ev3dev2.motor, ev3dev2.sensor, ev3dev2.sensor.lego)
 
 
 @dataclass(frozen=True)
@@ -294,9 +269,3 @@ def _counts_s(wheel: Wheel, deg_s: float) -> int:
     """A wheel speed in deg/s as the motor's speed_sp (tacho counts/s), within its limit."""
     counts = round(deg_s * wheel.counts_per_deg)
     return max(-wheel.max_counts_s, min(wheel.max_counts_s, counts))
-
-
-def first_line(exc: BaseException) -> str:
-    """An exception's message without a remote traceback (RPyC appends one)."""
-    text = str(exc).strip()
-    return text.splitlines()[0] if text else type(exc).__name__
