@@ -17,6 +17,15 @@ from mazebot.maze import Maze
 from mazebot.profile import RobotProfile
 
 
+def verdict(label: str, value: float, target: str) -> str:
+    """One result line: the measured ratio, its target (`<= 1.05`, `>= 300`) and PASS or
+    MISS. Only ratios measured side by side in the same run are judged this way."""
+    op, bound = target.split()
+    met = value <= float(bound) if op == "<=" else value >= float(bound)
+    shown = f"{value:.0f}" if abs(value) >= 100 else f"{value:.3f}"
+    return f"{label} = {shown:>7}   target {target:<7} {'PASS' if met else 'MISS'}"
+
+
 class Trivial(Behaviour):
     """A hand-written leaf: reads the robot directly, no ports, no timeout, no checks."""
 

@@ -5,7 +5,9 @@ trees/hill_climb.yaml`, all of it: files checked, tree compiled, physics, sensor
 referee, runner) and, interleaved with it in the same process, a bare loop that does the
 same number of tree ticks, physics steps and ray casts straight on py_trees and pymunk
 (benchmarks/bare.py). Prints the real-time factor (simulated s / wall s) and the ratio
-mazebot / bare.
+mazebot / bare, each beside its target with PASS or MISS (targets: real-time factor >= 300,
+mazebot/bare <= 1.3). The real-time factor is one side's wall time alone, so a busy
+machine can MISS it; the ratio is measured side by side and is the steadier number.
 
     python benchmarks/sim_speed.py [--rounds R]
 """
@@ -17,7 +19,7 @@ import statistics
 import time
 from pathlib import Path
 
-from bare import bare_run
+from bare import bare_run, verdict
 from mazebot.backends.sim.backend import PHYSICS_DT
 
 from mazebot.maze import load_maze
@@ -50,8 +52,8 @@ def main() -> None:
     print(
         f"mazebot: {1000 * wall:.1f} ms   bare loop: {1000 * wall_bare:.1f} ms   (medians of {args.rounds})"
     )
-    print(f"real-time factor = {simulated / wall:.0f}   target >= 300")
-    print(f"mazebot/bare     = {wall / wall_bare:.3f}   target <= 1.3")
+    print(verdict("real-time factor", simulated / wall, ">= 300"))
+    print(verdict("mazebot/bare    ", wall / wall_bare, "<= 1.3"))
 
 
 if __name__ == "__main__":

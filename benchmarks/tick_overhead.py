@@ -4,7 +4,8 @@ Builds the paper's tree three times: from trees/hill_climb.yaml; by hand from ma
 own leaf classes (what the loader's output costs); and by hand in plain py_trees with
 trivial leaves written here that do the same work on the robot (what the whole of
 mazebot costs). Each ticks the same number of times against its own mock robot running
-the paper scenario, interleaved in rounds, and the ratios of the tick times are printed.
+the paper scenario, interleaved in rounds, and the ratios of the tick times are printed,
+yaml/hand beside its target (<= 1.05) with PASS or MISS.
 
     python benchmarks/tick_overhead.py [--ticks N] [--rounds R]
 """
@@ -18,7 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import py_trees
-from bare import paper_shape, trivial_hill_climb
+from bare import paper_shape, trivial_hill_climb, verdict
 from mazebot.backends.mock import DEFAULT_SCENARIO, MockRobot, load_scenario
 from mazebot.behaviours import DriveDistance, DriveUntil, OutOfMaze, SensorGreater, Stop, Turn
 from py_trees.behaviour import Behaviour
@@ -117,9 +118,11 @@ def main() -> None:
             f"{name:<22} {micro:7.1f} us/tick (median of {args.rounds} rounds of {args.ticks} ticks)"
         )
     print(
-        f"yaml/hand (same leaves)    = {med['yaml'] / med['hand, mazebot leaves']:.3f}   target <= 1.05"
+        verdict("yaml/hand (same leaves)   ", med["yaml"] / med["hand, mazebot leaves"], "<= 1.05")
     )
-    print(f"yaml/hand (trivial leaves) = {med['yaml'] / med['hand, trivial leaves']:.3f}")
+    print(
+        f"yaml/hand (trivial leaves) = {med['yaml'] / med['hand, trivial leaves']:>7.3f}   (no target)"
+    )
 
 
 if __name__ == "__main__":
