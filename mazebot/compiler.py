@@ -234,13 +234,26 @@ class _Compiler:
         try:
             value = port.check(value)
         except ValueError as exc:
-            self.problems.add(mark, f"port '{port.name}': {exc}{origin}", path)
+            self.problems.add(mark, f"port '{port.name}': {exc}{origin}{self._ref_hint(raw)}", path)
             return None
         if port.sensor and self.sensors is not None and value not in self.sensors:
-            self.problems.add(
-                mark, f"port '{port.name}': " + unknown("sensor", value, self.sensors), path
-            )
+            message = unknown("sensor", value, self.sensors)
+            if hint := self._ref_hint(raw):  # `sensor: side`, where side is a parameter
+                message = message.partition("; did you mean")[0] + hint
+            self.problems.add(mark, f"port '{port.name}': {message}", path)
         return value
+
+    def _ref_hint(self, raw: Any) -> str:
+        """ "; did you mean '$stop_cm'?" for a plain word, rejected by its port, that names a
+        parameter of the file (or '{key}' for an entry given under 'blackboard')."""
+        if not isinstance(raw, str):
+            return ""
+        sign, name = ("-", raw[1:]) if raw.startswith("-") else ("", raw)
+        if name in self.source.params:
+            return f"; did you mean '{sign}${name}'?"
+        if not sign and name in self.source.blackboard:
+            return f"; did you mean '{{{name}}}'?"
+        return ""
 
     # -- instances: subtrees expanded, blackboard remapped and checked, py_trees built --
 

@@ -6,6 +6,7 @@ lists keep the file:line:column of each key and item so that errors can point at
 
 from __future__ import annotations
 
+import re
 import reprlib
 from pathlib import Path
 from typing import Any
@@ -81,7 +82,10 @@ def load_text(text: str, file: str) -> Any:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = Mark(file, mark.line + 1, mark.column + 1) if mark else Mark(file, 1, 1)
-        raise MazebotError.at(where, f"YAML syntax error: {exc.problem or exc.context}") from None
+        message = f"YAML syntax error: {exc.problem or exc.context}"
+        if mark is not None:
+            message += _layout_hint(text, exc.problem or "", mark.line, mark.column)
+        raise MazebotError.at(where, message) from None
     except yaml.reader.ReaderError as exc:  # a character YAML does not allow, at an offset
         where = _offset_mark(text, exc.position, file)
         raise MazebotError.at(
@@ -100,6 +104,43 @@ def _offset_mark(text: str, offset: int, file: str) -> Mark:
 
 
 _BREAKS = str.maketrans({"\r": "\n", "\x85": "\n", "\u2028": "\n", "\u2029": "\n"})
+
+_INDENTATION = (
+    "expected <block end>",  # PyYAML: a key or list item at an indentation no block has
+    "did not find expected key",  # libyaml's words for the same
+    "did not find expected '-' indicator",
+    "mapping values are not allowed here",  # a key indented under a plain value
+)
+_MAPPING_INDICATOR = re.compile(r":(\s|$)")
+_TWO_KEYS = re.compile(r"^[\s-]*(\w+):\s+(\w+):\s+([\w.$-]+)\s*$")  # a: b: c, plain words
+
+
+def _layout_hint(text: str, problem: str, line: int, column: int) -> str:
+    """What to look at when the YAML error is one of layout: '' when it is not.
+
+    `line` and `column` count from 0, as PyYAML's marks do."""
+    lines = text.replace("\r\n", "\n").translate(_BREAKS).split("\n")
+    if line >= len(lines):
+        return ""
+    if "'\\t'" in problem or "tab character" in problem:  # PyYAML writes the tab as \t
+        return "; indent with spaces: YAML does not allow tabs"
+    if not problem.startswith(_INDENTATION):
+        return ""
+    if problem.startswith("mapping values") and _MAPPING_INDICATOR.search(lines[line][:column]):
+        # `- DriveUntil: sensor: front`: a second ': ' on one line, not a layout of lines
+        two = _TWO_KEYS.match(lines[line])
+        example = f"{two[1]}: {{{two[2]}: {two[3]}}}" if two else "Node: {port: value}"
+        return (
+            f"; line {line + 1} has a second ': ': write a node's ports in braces "
+            f"({example}) or quote a value that holds ': '"
+        )
+    above = next(
+        (i for i in range(line - 1, -1, -1) if lines[i].strip()[:1] not in ("", "#")), None
+    )
+    if above is None:
+        return f"; check the indentation of line {line + 1}"
+    against = "the line above" if above == line - 1 else f"line {above + 1} above it"
+    return f"; check the indentation of line {line + 1} against {against}"
 
 
 def load_file(path: str | Path, what: str = "file") -> Any:

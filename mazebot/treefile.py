@@ -178,6 +178,8 @@ class _Reader:
                 value.key_mark(type_name),
             )
         else:
+            if isinstance(value, Map) and self._side_by_side(value, path, set()):
+                return None
             self.problems.add(
                 getattr(value, "mark", mark),
                 "expected a node: a node type, or a mapping of one node type to its ports",
@@ -199,6 +201,12 @@ class _Reader:
                 self.problems.add(mark, _children_message(type_name, "decorator", len(body)), here)
                 return None
             if (
+                isinstance(body, Map)
+                and "child" not in body
+                and self._side_by_side(body, here, {"name", *(p.name for p in node_type.ports)})
+            ):
+                return None
+            if (
                 body is None
                 or isinstance(body, str)
                 or (isinstance(body, Map) and len(body) == 1 and next(iter(body))[:1].isupper())
@@ -211,6 +219,38 @@ class _Reader:
         if count is not None and (count < lo or (hi is not None and count > hi)):
             self.problems.add(mark, _children_message(type_name, node_type.category, count), here)
         return node
+
+    def _side_by_side(self, value: Map, path: str, allowed: set[str]) -> bool:
+        """Report a node written beside its own ports, or nodes beside each other, in one
+        mapping (a mistake of indentation); False when `value` is neither.
+
+        `- DriveUntil:` followed by `sensor: front` at the same indentation is the mapping
+        {DriveUntil: None, sensor: front}, not DriveUntil with a port. Keys in `allowed`
+        belong where they are (the ports of a decorator whose child this is)."""
+        types = [key for key in value if self.registry.get(key) is not None]
+        others = [key for key in value if key not in types and key not in allowed]
+        if len(types) == 1 and others:
+            node_type, first = types[0], value.key_mark(types[0])
+            ports = ", ".join(f"'{key}'" for key in others)
+            ports = f"ports {ports} are" if len(others) > 1 else f"port {ports} is"
+            self.problems.add(
+                value.key_mark(others[0]),
+                f"{ports} written at the level of {node_type}, making one mapping of "
+                f"{len(value)} keys: indent the ports under the node, further in than "
+                f"'{node_type}' (line {first.line}, column {first.column})",
+                path,
+            )
+            return True
+        if len(types) > 1:
+            self.problems.add(
+                value.key_mark(types[1]),
+                f"one node expected, got {len(types)} side by side in one mapping "
+                f"({', '.join(types)}): give each its own list item, '- {types[1]}', "
+                "or indent it under the node it belongs to",
+                path,
+            )
+            return True
+        return False
 
     def _body(self, node: Node, body: Any, mark: Mark, children_key: str | None) -> int | None:
         """Read ports and children into `node`; the number of children as written (also

@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
-from mazebot.cli import main
+from mazebot import cli
+from mazebot.cli import EXIT_CLOSED_PIPE, _parser, main, run_title
+from mazebot.registry import Registry
+from mazebot.session import RunSettings
+from mazebot.validate import kind_of
 
 ROOT = Path(__file__).resolve().parent.parent
 HILL_CLIMB = str(ROOT / "trees" / "hill_climb.yaml")
@@ -53,7 +59,7 @@ def test_set_overrides_a_parameter_of_the_tree(capsys) -> None:
         (["run", HILL_CLIMB, "--robot", "no/such/robot.yaml"], "no such robot profile"),
         (["run", HILL_CLIMB, "--tick-s", "-1"], "expected a number greater than 0"),
         (["run", HILL_CLIMB, "--seed", "x"], "invalid int value"),
-        (["validate", "{tmp}/other.yaml"], "not a tree, maze or robot file"),
+        (["validate", "{tmp}/other.yaml"], "not a tree, maze, robot or scenario file"),
     ],
 )
 def test_bad_input_exits_2_with_a_clear_message(args, message, capsys, tmp_path) -> None:
@@ -85,3 +91,224 @@ def test_python_dash_m_mazebot_is_the_same_command() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["outcome"] == "escaped"
+
+
+# -- stdout closed early (`mazebot nodes --schema | head -n 1`): quiet, status 141 --
+
+CLOSED_PIPE_COMMANDS = [
+    ["nodes", "--schema"],
+    ["nodes"],
+    ["trials", "hill_climb", "-n", "2", "--backend", "mock"],
+    ["trials", "hill_climb", "-n", "2", "--backend", "mock", "--json"],
+    ["run", "hill_climb", "--backend", "mock"],  # rich's table
+    ["run", "hill_climb", "--backend", "mock", "--json"],
+    ["export", "hill_climb"],
+    ["validate", "hill_climb"],
+]
+
+
+@pytest.mark.parametrize("args", CLOSED_PIPE_COMMANDS, ids=" ".join)
+def test_a_pipe_closed_before_the_first_write_ends_the_command_quietly(args) -> None:
+    """The reader is gone before mazebot writes: every write fails (EPIPE), as it does
+    for `| head -n 1` when head has exited before the output comes."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        result = subprocess.run(
+            [sys.executable, "-m", "mazebot", *args],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+    finally:
+        os.close(write_end)
+    assert result.stderr == ""  # no traceback, no "Exception ignored ... BrokenPipeError"
+    assert result.returncode == EXIT_CLOSED_PIPE == 141
+
+
+@pytest.mark.parametrize(
+    "args", [["nodes", "--schema"], ["trials", "hill_climb", "-n", "2", "--backend", "mock"]]
+)
+def test_head_n_1_reads_one_line_and_closes_the_pipe(args) -> None:
+    """`mazebot ... | head -n 1`: read one line, close the pipe, let mazebot finish."""
+    with subprocess.Popen(
+        [sys.executable, "-m", "mazebot", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    ) as process:
+        assert process.stdout is not None and process.stderr is not None
+        first = process.stdout.readline()
+        process.stdout.close()
+        err = process.stderr.read().decode()
+        status = process.wait(timeout=120)
+    assert first.strip()
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
+    assert status in (0, EXIT_CLOSED_PIPE)  # 0 when all of it fitted in the pipe in time
+
+
+def test_help_into_a_closed_pipe_is_quiet() -> None:
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        result = subprocess.run(
+            [sys.executable, "-m", "mazebot", "run", "--help"],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+    finally:
+        os.close(write_end)
+    assert result.stderr == ""
+    assert result.returncode in (0, EXIT_CLOSED_PIPE)  # argparse drops a failed write itself
+
+
+def test_a_closed_pipe_still_draws_the_picture_asked_for(tmp_path) -> None:
+    picture = tmp_path / "run.png"
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        args = ["run", "hill_climb", "--backend", "mock", "--plot", str(picture)]
+        result = subprocess.run(
+            [sys.executable, "-m", "mazebot", *args],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+    finally:
+        os.close(write_end)
+    assert (result.returncode, result.stderr) == (EXIT_CLOSED_PIPE, "")
+    assert picture.stat().st_size > 0
+
+
+def test_the_closed_pipe_status_is_documented() -> None:
+    assert "141" in _parser().format_help()
+    assert "141" in (cli.__doc__ or "")
+
+
+# -- validate: the same did-you-mean as run; mock scenarios --
+
+
+def test_validate_gives_the_did_you_mean_that_run_gives(tmp_path, capsys) -> None:
+    tree = tmp_path / "tree.yaml"
+    tree.write_text("params:\n  stop_cm: 10\ntree:\n  Main:\n    Stop\n")
+    assert main(["run", str(tree), "--backend", "mock"]) == 2
+    ran = capsys.readouterr()
+    assert main(["validate", str(tree)]) == 2
+    validated = capsys.readouterr()
+    assert validated.out == ran.out == ""
+    assert validated.err == ran.err
+    assert validated.err.splitlines() == [
+        f"mazebot: error: {tree}:1:1: missing 'trees': a tree file defines at least one tree",
+        f"mazebot: error: {tree}:3:1: unknown key 'tree' (expected one of: blackboard, "
+        "description, include, main, params, trees); did you mean 'trees'?",
+    ]
+
+
+def test_validate_accepts_the_shipped_scenarios(capsys) -> None:
+    files = [str(p) for p in sorted((ROOT / "scenarios").glob("*.yaml"))]
+    assert files
+    assert main(["validate", *files]) == 0
+    assert capsys.readouterr().out.splitlines() == [f"{f}: ok (scenario)" for f in files]
+
+
+def test_validate_checks_a_scenario_as_the_mock_backend_loads_it(
+    tmp_path, capsys, monkeypatch
+) -> None:
+    asked: list[str] = []
+    backend = Registry.backend
+
+    def recording(self: Registry, name: str):  # type: ignore[no-untyped-def]
+        asked.append(name)
+        return backend(self, name)
+
+    monkeypatch.setattr(Registry, "backend", recording)
+    scenario = tmp_path / "corridor.yaml"
+    scenario.write_text("segments:\n  - sensors: {frnt: 10}\n    ends_after: 2\n")
+    assert main(["validate", str(scenario)]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.splitlines() == [
+        f"mazebot: error: {scenario}:2:15: segments[0].sensors.frnt: unknown sensor 'frnt' "
+        "(expected one of: front, left, right); did you mean 'front'?",
+        f"mazebot: error: {scenario}:3:5: segments[0]: unknown key 'ends_after' "
+        "(expected one of: ends_after_s, ends_after_turn_deg, sensors); "
+        "did you mean 'ends_after_s'?",
+    ]
+    assert asked == ["mock"]  # found through the registry, not imported by mazebot
+
+
+def test_validate_checks_a_scenarios_sensors_against_the_robot(tmp_path, capsys) -> None:
+    robot = tmp_path / "rear_sensor.yaml"
+    text = (ROOT / "robots" / "ev3_paper.yaml").read_text(encoding="utf-8")
+    robot.write_text(text.replace("\n  right: {", "\n  back: {"), encoding="utf-8")
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("segments:\n  - sensors: {back: 10}\n")
+    assert main(["validate", str(scenario)]) == 2  # the default robot has no 'back'
+    assert "unknown sensor 'back' (expected one of: front, left, right)" in capsys.readouterr().err
+    assert main(["validate", "--robot", str(robot), str(scenario)]) == 0
+    assert capsys.readouterr().out == f"{scenario}: ok (scenario)\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "kind"),
+    [
+        ("trees:\n  Main: Stop\n", "tree"),
+        ("tree:\n  Main: Stop\n", "tree"),
+        ("params: {}\ntres: {}\n", "tree"),
+        ("map: |\n  o---o\n", "maze"),
+        ("wheels: {}\nsensors: {}\n", "robot"),
+        ("segments: []\n", "scenario"),
+        ("segment: []\n", "scenario"),
+    ],
+)
+def test_validate_tells_the_kind_of_file_by_its_keys(tmp_path, text, kind) -> None:
+    path = tmp_path / "file.yaml"
+    path.write_text(text)
+    assert kind_of(path) == kind
+
+
+def test_validate_says_what_each_kind_of_file_has(tmp_path, capsys) -> None:
+    path = tmp_path / "other.yaml"
+    path.write_text("colour: blue\n")
+    assert main(["validate", str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"mazebot: error: {path}: not a tree, maze, robot or scenario file (a tree file has "
+        "'trees', a maze 'map', a robot 'wheels', a scenario 'segments')\n"
+    )
+
+
+# -- the run table's title: the tree, the backend and what it runs in --
+
+
+@pytest.mark.parametrize(
+    ("args", "title"),
+    [
+        (["--backend", "mock"], "hill_climb.yaml on mock, scenario paper.yaml"),
+        (
+            ["--backend", "mock", "--scenario", "wall_left"],
+            "hill_climb.yaml on mock, scenario wall_left.yaml",
+        ),
+        (["--time-limit-s", "0.5"], "hill_climb.yaml on sim, maze paper.yaml"),
+        (
+            ["--time-limit-s", "0.5", "--maze", "dead_end"],
+            "hill_climb.yaml on sim, maze dead_end.yaml",
+        ),
+    ],
+)
+def test_the_run_table_names_the_tree_the_backend_and_the_maze(args, title, capsys) -> None:
+    main(["run", "hill_climb", *args])
+    out = capsys.readouterr().out
+    assert out.splitlines()[0].strip() == title
+    assert "outcome" in out
+
+
+def test_the_run_title_of_an_ev3() -> None:
+    settings = RunSettings(tree=HILL_CLIMB, backend="ev3", address="ev3dev.local")
+    assert run_title(settings) == "hill_climb.yaml on ev3 at ev3dev.local"
+    assert run_title(replace(settings, address=None)) == "hill_climb.yaml on ev3"

@@ -70,6 +70,7 @@ def test_yaml_syntax_error(tmp_path: Path) -> None:
     assert problem.startswith(at(path, 3, 25)), problem
     assert "YAML syntax error" in problem
     assert "mapping values are not allowed here" in problem
+    assert problem.endswith("(DriveUntil: {below_cm: 10}) or quote a value that holds ': '")
 
 
 def test_unclosed_flow_sequence_points_past_the_end(tmp_path: Path) -> None:
@@ -358,6 +359,259 @@ def test_set_with_broken_yaml() -> None:
         parse_overrides(["stop_cm=[1"])
     assert "YAML syntax error" in str(info.value)
     assert str(info.value).startswith("--set stop_cm:")
+
+
+# -- layout: indentation, ports beside their node, a parameter without its $ --
+
+LAYOUT_MISTAKES = [
+    pytest.param(  # a key indented deeper than the list item above it
+        """
+        trees:
+          Main:
+            Sequence:
+              - Stop
+               name: x
+        """,
+        (5, 12),  # the ':' after 7 spaces and 'name'
+        "mapping values are not allowed here; check the indentation of line 5 against the "
+        "line above",
+        id="key deeper than the item above",
+    ),
+    pytest.param(  # a key under a plain value
+        """
+        params:
+          stop_cm: 10
+            backoff_cm: 5
+        """,
+        (3, 15),
+        "mapping values are not allowed here; check the indentation of line 3 against the "
+        "line above",
+        id="key under a value",
+    ),
+    pytest.param(  # a tree that lines up with nothing above
+        """
+        trees:
+            Main:
+              Stop
+          Other:
+              Stop
+        """,
+        (4, 3),
+        "expected <block end>, but found '<block mapping start>'; check the indentation of "
+        "line 4 against the line above",
+        id="key between two levels",
+    ),
+    pytest.param(  # a list item one column short of its siblings
+        """
+        trees:
+          Main:
+            Sequence:
+              - Stop
+             - Stop
+        """,
+        (5, 6),
+        "expected <block end>, but found '<block sequence start>'; check the indentation of "
+        "line 5 against the line above",
+        id="list item short of its siblings",
+    ),
+    pytest.param(  # a list item at the level of the key that holds the list
+        """
+        trees:
+          Main:
+            Sequence:
+              - Stop
+            - Stop
+        """,
+        (5, 5),
+        "expected <block end>, but found '-'; check the indentation of line 5 against the "
+        "line above",
+        id="list item at its key's level",
+    ),
+    pytest.param(  # comments and blank lines between: the line above is named
+        """
+        trees:
+          Main: Stop
+        # a comment
+
+             Other: Stop
+        """,
+        (5, 6),
+        "expected <block end>, but found '<block mapping start>'; check the indentation of "
+        "line 5 against line 2 above it",
+        id="the line above is named past comments",
+    ),
+    pytest.param(
+        "trees:\n\tMain: Stop\n",
+        (2, 1),
+        "found character '\\t' that cannot start any token; indent with spaces: YAML does "
+        "not allow tabs",
+        id="tab",
+    ),
+    pytest.param(  # not a matter of indentation: two ': ' on one line
+        """
+        trees:
+          Main:
+            Sequence:
+              - DriveUntil: sensor: front
+        """,
+        (4, 27),
+        "mapping values are not allowed here; line 4 has a second ': ': write a node's ports "
+        "in braces (DriveUntil: {sensor: front}) or quote a value that holds ': '",
+        id="two colons on one line",
+    ),
+]
+
+
+@pytest.mark.parametrize(("text", "where", "message"), LAYOUT_MISTAKES)
+def test_yaml_layout_mistakes_say_which_line_to_check(
+    tmp_path: Path, text: str, where: tuple[int, int], message: str
+) -> None:
+    path = write(tmp_path, text)
+    assert only(path) == at(path, *where) + "YAML syntax error: " + message
+
+
+def test_a_yaml_error_of_another_kind_has_no_indentation_hint(tmp_path: Path) -> None:
+    path = write(tmp_path, "trees:\n  Main:\n    Sequence: [Stop, Stop\n")
+    assert "indentation" not in only(path)
+
+
+def test_ports_at_the_level_of_their_node(tmp_path: Path) -> None:
+    path = write(
+        tmp_path,
+        """
+        trees:
+          Main:
+            Sequence:
+              - DriveUntil:
+                sensor: front
+                below_cm: 10
+              - Stop
+        """,
+    )
+    # `- DriveUntil:` puts DriveUntil at column 9; the ports below it start there too
+    assert only(path) == at(path, 5, 9, "Main/Sequence[0]") + (
+        "ports 'sensor', 'below_cm' are written at the level of DriveUntil, making one "
+        "mapping of 3 keys: indent the ports under the node, further in than 'DriveUntil' "
+        "(line 4, column 9)"
+    )
+    fixed = write(
+        tmp_path,
+        path.read_text()
+        .replace("        sensor", "          sensor")
+        .replace("        below", "          below"),
+        "fixed.yaml",
+    )
+    assert compile_tree(fixed, sensors=SENSORS).root is not None
+
+
+def test_one_port_left_behind_at_the_level_of_its_node(tmp_path: Path) -> None:
+    path = write(
+        tmp_path,
+        """
+        trees:
+          Main:
+            DriveUntil:
+              sensor: front
+            below_cm: 10
+        """,
+    )
+    assert only(path) == at(path, 5, 5, "Main") + (
+        "port 'below_cm' is written at the level of DriveUntil, making one mapping of 2 keys: "
+        "indent the ports under the node, further in than 'DriveUntil' (line 3, column 5)"
+    )
+
+
+def test_ports_of_a_decorators_child_at_the_childs_level(tmp_path: Path) -> None:
+    path = write(
+        tmp_path,
+        """
+        trees:
+          Main:
+            Inverter:
+              SensorBelow:
+              cm: 20
+        """,
+    )
+    assert only(path) == at(path, 5, 7, "Main/Inverter") + (
+        "port 'cm' is written at the level of SensorBelow, making one mapping of 2 keys: "
+        "indent the ports under the node, further in than 'SensorBelow' (line 4, column 7)"
+    )
+
+
+def test_a_decorators_own_ports_beside_its_child_are_not_a_layout_mistake(
+    tmp_path: Path,
+) -> None:
+    path = write(tmp_path, "trees:\n  Main:\n    Timeout: {after_s: 2, Stop: }\n")
+    assert "indent" not in "\n".join(rejected(path))
+
+
+def test_two_nodes_in_one_list_item(tmp_path: Path) -> None:
+    path = write(
+        tmp_path,
+        """
+        trees:
+          Main:
+            Sequence:
+              - Stop:
+                Turn: {angle_deg: 90}
+        """,
+    )
+    assert only(path) == at(path, 5, 9, "Main/Sequence[0]") + (
+        "one node expected, got 2 side by side in one mapping (Stop, Turn): give each its "
+        "own list item, '- Turn', or indent it under the node it belongs to"
+    )
+
+
+@pytest.mark.parametrize(
+    ("ports", "column", "message"),
+    [
+        # "    DriveUntil: {" is 17 characters, "below_cm: " 10 more: the value is at 28
+        (
+            "below_cm: stop_cm",
+            28,
+            "port 'below_cm': expected a number in cm, got 'stop_cm'; did you mean '$stop_cm'?",
+        ),
+        (
+            "below_cm: -stop_cm",
+            28,
+            "port 'below_cm': expected a number in cm, got '-stop_cm'; did you mean '-$stop_cm'?",
+        ),
+        (
+            "below_cm: limit_cm",
+            28,
+            "port 'below_cm': expected a number in cm, got 'limit_cm'; did you mean '{limit_cm}'?",
+        ),
+        # 28 - 10 + "below_cm: 5, " (13) + "sensor: " (8): the value is at 39
+        (
+            "below_cm: 5, sensor: side",
+            39,
+            "port 'sensor': unknown sensor 'side' (expected one of: front, left, right); "
+            "did you mean '$side'?",
+        ),
+    ],
+)
+def test_a_parameter_written_without_its_dollar(
+    tmp_path: Path, ports: str, column: int, message: str
+) -> None:
+    path = write(
+        tmp_path,
+        f"""
+        params:
+          stop_cm: 10
+          side: left
+        blackboard:
+          limit_cm: 20
+        trees:
+          Main:
+            DriveUntil: {{{ports}}}
+        """,
+    )
+    assert only(path, sensors=SENSORS) == at(path, 8, column, "Main/DriveUntil") + message
+
+
+def test_a_word_that_names_no_parameter_has_no_dollar_hint(tmp_path: Path) -> None:
+    path = write(tmp_path, PARAM_TREE.replace("$stop_cm", "near"))
+    assert only(path).endswith("expected a number in cm, got 'near'")
 
 
 # -- the blackboard --
