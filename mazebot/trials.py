@@ -115,12 +115,14 @@ def run_trials(
     seed: int = 0,
     jobs: int = 1,
     progress: bool = True,
+    on_row: Callable[[TrialRow], None] | None = None,
 ) -> list[TrialRow]:
     """Run `n` trials on each maze (None: the backend's default) and return the rows, ordered
     by maze (as given) and trial.
 
     `jobs` worker processes run them (1: in this process; 0: one per CPU). A progress bar
-    shows on stderr when `progress` is set and stderr is a terminal. Bad input raises
+    shows on stderr when `progress` is set and stderr is a terminal; `on_row` is called in
+    this process with each row as it finishes, in the order they finish. Bad input raises
     MazebotError before any trial; Ctrl-C raises TrialsInterrupted with the finished rows.
     `base.seed` and `base.trace` are not used: each trial has its own seed and no trace.
     """
@@ -138,7 +140,7 @@ def run_trials(
         for maze in mazes
         for i in range(n)
     ]
-    with _terminate_as_interrupt(), _progress_bar(len(trials), progress) as advance:
+    with _terminate_as_interrupt(), _progress_bar(len(trials), progress, on_row) as advance:
         if jobs == 1:
             return _in_process(trials, advance)
         return _in_workers(trials, min(jobs, len(trials)), advance)
@@ -200,7 +202,9 @@ def _in_workers(
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(jobs, mp_context=context, initializer=_ignore_sigint) as pool:
         try:
-            futures = {pool.submit(_run_trial, trial): i for i, trial in enumerate(trials)}
+            with _ctrl_c_ignored():  # the first `jobs` submits spawn the workers
+                futures = {pool.submit(_run_trial, trials[i]): i for i in range(jobs)}
+            futures |= {pool.submit(_run_trial, trials[i]): i for i in range(jobs, len(trials))}
             for future in as_completed(futures):
                 i = futures[future]
                 row = _result(future, trials[i])
@@ -227,6 +231,21 @@ def _ignore_sigint() -> None:
 
 
 @contextmanager
+def _ctrl_c_ignored() -> Iterator[None]:
+    """Ignore Ctrl-C for a moment. A worker spawned meanwhile starts with it ignored (exec
+    keeps an ignored signal), so Ctrl-C while it still imports cannot kill it with a
+    traceback before `_ignore_sigint` runs."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextmanager
 def _terminate_as_interrupt() -> Iterator[None]:
     """SIGTERM stops the trials the way Ctrl-C does."""
     if threading.current_thread() is not threading.main_thread():
@@ -244,8 +263,11 @@ def _terminate_as_interrupt() -> Iterator[None]:
 
 
 @contextmanager
-def _progress_bar(total: int, show: bool) -> Iterator[Callable[[TrialRow], None]]:
-    """A rich progress bar on stderr; yields the function that counts a finished row."""
+def _progress_bar(
+    total: int, show: bool, on_row: Callable[[TrialRow], None] | None = None
+) -> Iterator[Callable[[TrialRow], None]]:
+    """A rich progress bar on stderr; yields the function that counts a finished row (and
+    passes it on to `on_row`)."""
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -275,6 +297,8 @@ def _progress_bar(total: int, show: bool) -> Iterator[Callable[[TrialRow], None]
             nonlocal escaped
             escaped += row.escaped
             bar.update(task, advance=1, escaped=escaped)
+            if on_row is not None:
+                on_row(row)
 
         yield advance
 

@@ -7,7 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from hypothesis import settings
+from hypothesis import HealthCheck, settings
 from mazebot.backends.mock import MockRobot, parse_scenario
 
 from mazebot.compiler import CompiledTree, compile_tree
@@ -18,14 +18,15 @@ from mazebot.runner import Runner
 from mazebot.source import load_text
 from mazebot.trace import TraceWriter
 
-# In CI the property tests replay the same examples every run, so a landing never hangs on
-# a random draw; on a developer's machine they keep exploring.
-settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+# The property tests have no wall-clock checks: hypothesis's deadline per example and its
+# too_slow health check measure how busy the machine is, not the code. In CI they also
+# replay the same examples every run, so a landing never hangs on a random draw; on a
+# developer's machine they keep exploring.
+settings.register_profile("mazebot", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("ci", settings.get_profile("mazebot"), derandomize=True, print_blob=True)
+settings.load_profile("ci" if os.environ.get("CI") else "mazebot")
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared"
 
 
 @pytest.fixture(scope="session")

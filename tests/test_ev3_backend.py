@@ -3,7 +3,8 @@
 Each check runs twice: with ev3dev2 imported here (as on the brick), and with the ev3dev2 of
 a stock `rpyc_classic` server on 127.0.0.1, reached over a real RPyC connection. Both point
 ev3dev2 at a `FakeBrick`: /sys/class/tacho-motor and /sys/class/lego-sensor laid out in a
-temporary directory, with the kernel's part played between the robot's calls.
+temporary directory, with the kernel's part played between the robot's calls. The robot's
+clock is a `VirtualTime`: a run takes the same ticks on any machine, however busy.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import mazebot.backends.ev3.robot as ev3_robot
 import pytest
 import rpyc
 from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
@@ -39,7 +41,35 @@ SERVER_PYTHON = os.environ.get("MAZEBOT_EV3_SERVER_PYTHON", sys.executable)
 """The Python of the test servers: point it at one like the brick's (3.7, rpyc 6.0.0)."""
 
 
-# -- the emulated brick
+# -- the emulated brick and its clock
+
+
+class VirtualTime:
+    """The `time` of the EV3 backend here: its clock moves only when the robot sleeps (or a
+    test moves it), so how long a run takes does not depend on how fast the machine is."""
+
+    def __init__(self, start_s: float = 1000.0) -> None:
+        self.now_s = start_s
+        self.sleeps: list[float] = []  # every sleep the robot asked for
+
+    def monotonic(self) -> float:
+        return self.now_s
+
+    def sleep(self, seconds: float) -> None:
+        self.sleeps.append(seconds)
+        self.now_s += seconds
+
+
+def use_virtual_time(monkeypatch: pytest.MonkeyPatch) -> VirtualTime:
+    """Give the EV3 backend a VirtualTime instead of the wall clock and real sleeps."""
+    clock = VirtualTime()
+    monkeypatch.setattr(ev3_robot, "time", clock)
+    return clock
+
+
+@pytest.fixture(autouse=True)
+def virtual_time(monkeypatch: pytest.MonkeyPatch) -> VirtualTime:
+    return use_virtual_time(monkeypatch)
 
 
 @dataclass
@@ -67,22 +97,24 @@ class FakeBrick:
     ev3dev2 keeps each attribute file open and writes at its start without truncating: on
     sysfs a write is a message, in a plain file it would leave the tail of a longer value.
     So `step` takes what was written to each motor (speed_sp, stop_action, command), empties
-    those files, turns the wheels at speed_sp while they run, and writes value0 of every
-    sensor from `world` (or its fixed `cm`). The tests call it between the robot's calls.
+    those files, turns the wheels at speed_sp while they run (for the time `clock` says has
+    passed), and writes value0 of every sensor from `world` (or its fixed `cm`). The tests
+    call it between the robot's calls.
     """
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, clock: Callable[[], float]) -> None:
         self.root = root
+        self.clock = clock
         self.motors: dict[str, FakeMotor] = {}
         self.sensors: dict[str, FakeSensor] = {}
         self.world: Callable[[FakeBrick], dict[str, float]] | None = None
         self._numbers: dict[str, int] = {}  # the kernel numbers devices as they come
-        self._last_s = time.monotonic()
+        self._last_s = clock()
 
     @classmethod
-    def paper(cls, root: Path) -> FakeBrick:
+    def paper(cls, root: Path, clock: Callable[[], float]) -> FakeBrick:
         """The paper's robot, its devices listed in another order than their ports."""
-        brick = cls(root)
+        brick = cls(root, clock)
         brick.add_motor("outC")
         brick.add_motor("outB")
         brick.add_sensor("in3", 20.0)
@@ -124,7 +156,7 @@ class FakeBrick:
 
     def step(self) -> None:
         """The kernel's turn: take the motors' commands, move them, refresh the sensors."""
-        now = time.monotonic()
+        now = self.clock()
         dt, self._last_s = now - self._last_s, now
         for motor in self.motors.values():
             if motor.running:
@@ -199,7 +231,9 @@ def start_server(command: list[str], log: Path) -> tuple[subprocess.Popen[bytes]
         server = subprocess.Popen(
             command, stdout=out, stderr=out, env={**os.environ, "FAKE_SYS": "1"}
         )
-    deadline = time.monotonic() + 10
+    # Wait for the line that names the port; the bound only keeps a broken server from
+    # hanging the tests, so it is far above any start-up, however busy the machine.
+    deadline = time.monotonic() + 120
     while time.monotonic() < deadline and server.poll() is None:
         if found := re.search(rb" on \[?127\.0\.0\.1\]?:(\d+)", log.read_bytes()):
             return server, int(found[1])
@@ -231,7 +265,7 @@ def rpyc_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[int]:
     server, port = start_rpyc_classic(tmp_path_factory.mktemp("rpyc") / "server.log")
     yield port
     server.kill()
-    server.wait(5)
+    server.wait(60)
 
 
 @pytest.fixture(params=["local", "rpyc"])
@@ -240,9 +274,15 @@ def mode(request: pytest.FixtureRequest) -> str:
 
 
 @pytest.fixture
-def brick(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, mode: str, request: Any) -> FakeBrick:
+def brick(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    mode: str,
+    request: Any,
+    virtual_time: VirtualTime,
+) -> FakeBrick:
     """The paper's brick, where this test's ev3dev2 looks for devices."""
-    brick = FakeBrick.paper(tmp_path / "class")
+    brick = FakeBrick.paper(tmp_path / "class", virtual_time.monotonic)
     if mode == "local":
         import ev3dev2
 
@@ -422,15 +462,18 @@ def test_an_unplugged_sensor_is_a_clear_error(
 
 
 def test_the_clock_starts_with_the_run_and_advance_sleeps_to_the_deadline(
-    connect: Callable[..., Ev3Robot], monkeypatch: pytest.MonkeyPatch
+    connect: Callable[..., Ev3Robot], virtual_time: VirtualTime
 ) -> None:
-    robot = connect()
-    assert 0.0 <= robot.now() < 1.0
-    sleeps: list[float] = []
-    monkeypatch.setattr(time, "sleep", sleeps.append)
-    robot.advance(robot.now() + 0.25)
-    robot.advance(robot.now() - 0.1)  # late: returns at once
-    assert len(sleeps) == 1 and 0.2 < sleeps[0] <= 0.25
+    first = connect()
+    assert first.now() == 0.0
+    virtual_time.now_s += 3.0  # time passes without the robot sleeping: a run's work
+    second = connect()
+    assert (first.now(), second.now()) == (3.0, 0.0)
+    virtual_time.now_s += 0.0625  # a tick's work
+    second.advance(0.25)
+    assert virtual_time.sleeps == [0.1875] and second.now() == 0.25  # to the deadline
+    second.advance(0.15)  # late: returns at once
+    assert virtual_time.sleeps == [0.1875]
 
 
 # -- whole runs: every ending stops the motors

@@ -24,10 +24,12 @@ from test_ev3_backend import (
     SERVER_PYTHON,
     FakeBrick,
     Stepped,
+    VirtualTime,
     braked,
     point_server_at,
     start_rpyc_classic,
     start_server,
+    use_virtual_time,
 )
 
 from mazebot.cli import main
@@ -37,6 +39,7 @@ from mazebot.robot import BackendOptions
 
 BRICK_SERVER = ROOT / "backends" / "ev3" / "brick_server.py"
 LOST_HERE = "lost the connection to the EV3 at 127.0.0.1:{port} while {what}"
+STILL = VirtualTime().monotonic  # the bricks' clock here: no test looks at where wheels are
 
 
 @pytest.mark.parametrize(
@@ -87,17 +90,22 @@ def test_a_server_that_does_not_speak_this_rpyc_is_a_clear_error(
 def server(tmp_path: Path) -> Iterator[tuple[Any, int, FakeBrick]]:
     """A server of this test's own (it may be killed), its ev3dev2 on the paper's brick."""
     process, port = start_rpyc_classic(tmp_path / "server.log")
-    brick = FakeBrick.paper(tmp_path / "class")
+    brick = FakeBrick.paper(tmp_path / "class", STILL)
     point_server_at(port, brick.root)
     yield process, port, brick
     process.kill()
-    process.wait(5)
+    process.wait(60)
 
 
 def test_a_lost_link_stops_the_motors_through_a_new_connection(
-    server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile, make_tree: Any, run_tree: Any
+    server: tuple[Any, int, FakeBrick],
+    paper_robot: RobotProfile,
+    make_tree: Any,
+    run_tree: Any,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     _, port, brick = server
+    use_virtual_time(monkeypatch)  # the time limit counts ticks, not the machine's speed
     ev3 = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
     assert ev3.link is not None
     robot = Stepped(ev3, brick)
@@ -136,7 +144,8 @@ def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
     process, port, brick = server
 
     def kill_once_driving() -> None:
-        deadline = time.monotonic() + 10
+        # the bound only keeps a run that never drives from hanging the tests
+        deadline = time.monotonic() + 120
         while brick.read("outB", "command") != "run-forever" and time.monotonic() < deadline:
             time.sleep(0.01)
         process.kill()
@@ -144,7 +153,7 @@ def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
     killer = threading.Thread(target=kill_once_driving)
     killer.start()
     args = ["run", str(HILL_CLIMB), "--backend", "ev3", "--address", f"127.0.0.1:{port}"]
-    code = main([*args, "--time-limit-s", "10"])
+    code = main([*args, "--time-limit-s", "120"])  # the kill ends the run, long before this
     killer.join()
     err = capsys.readouterr().err
     assert code == 3  # a fault of the world, not of the input: a message, no traceback
@@ -157,40 +166,74 @@ def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
     assert brick.read("outB", "command") == "run-forever"  # and so they do
 
 
-def wait_for_stop(brick: FakeBrick, port: str = "outB", within_s: float = 5.0) -> float:
-    """Seconds until `stop` is written to the motor on `port`."""
-    start = time.monotonic()
+# How long a brick server may take to brake: the bound is the behaviour under test (it does
+# brake), and generous, so that a busy machine cannot fail it; 10 s is still far below the
+# --quiet-s of the server that must brake when the PC goes away rather than quiet.
+BRAKES_WITHIN_S = 10.0
+
+
+def wait_for_stop(brick: FakeBrick, port: str = "outB") -> float:
+    """The time.monotonic() at which `stop` is seen written to the motor on `port`."""
+    deadline = time.monotonic() + BRAKES_WITHIN_S
     while brick.read(port, "command") != "stop":
-        assert time.monotonic() - start < within_s, "the motor was not stopped"
+        assert time.monotonic() < deadline, f"the motor on {port} was not stopped"
         time.sleep(0.01)
-    return time.monotonic() - start
+    return time.monotonic()
 
 
-def test_the_brick_server_brakes_when_the_pc_goes_quiet_or_away(
-    tmp_path: Path, paper_robot: RobotProfile
-) -> None:
+@pytest.fixture
+def brick_server(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[tuple[int, FakeBrick]]:
+    """backends/ev3/brick_server.py with --quiet-s from the test's parameter, on the paper's
+    brick; the client that points it there leaves at once, and so all motors brake."""
     command = [SERVER_PYTHON, str(BRICK_SERVER), "--host", "127.0.0.1", "--port", "0"]
-    process, port = start_server([*command, "--quiet-s", "0.3"], tmp_path / "server.log")
+    process, port = start_server([*command, "--quiet-s", str(request.param)], tmp_path / "log")
     try:
-        brick = FakeBrick.paper(tmp_path / "class")
-        point_server_at(port, brick.root)  # that client leaves at once: all motors brake
+        brick = FakeBrick.paper(tmp_path / "class", STILL)
+        point_server_at(port, brick.root)
         wait_for_stop(brick)
-        robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
-        robot.set_wheel_speeds(300.0, 300.0)
         brick.step()
-        assert brick.motors["outB"].running
-        assert wait_for_stop(brick) > 0.25  # 0.3 s without a request
-        brick.step()
-        robot.set_wheel_speeds(200.0, 200.0)
-        brick.step()
-        assert robot.link is not None and brick.motors["outC"].running
-        robot.link.close()  # as when mazebot is killed: the socket closes
-        wait_for_stop(brick, "outC")
-        brick.step()
-        assert braked(brick)
+        yield port, brick
     finally:
         process.kill()
-        process.wait(5)
+        process.wait(60)
+
+
+# 1 s: the test must take a request's command off the brick (`step`) before the brake is
+# written over it, so the quiet is far longer than those few file operations, however busy
+# the machine.
+@pytest.mark.parametrize("brick_server", [1.0], indirect=True)
+def test_the_brick_server_brakes_when_the_pc_goes_quiet(
+    brick_server: tuple[int, FakeBrick], paper_robot: RobotProfile
+) -> None:
+    port, brick = brick_server
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    before = time.monotonic()  # before the last request: the server's quiet starts after it
+    robot.set_wheel_speeds(300.0, 300.0)
+    brick.step()
+    assert brick.motors["outB"].running
+    assert wait_for_stop(brick) - before >= 0.99  # 1 s of quiet (less its timer's rounding)
+    brick.step()
+    assert braked(brick)
+    robot.set_wheel_speeds(200.0, 200.0)  # a request: the motors run again
+    brick.step()
+    assert brick.motors["outC"].running
+    wait_for_stop(brick, "outC")  # and brake again once it is quiet again
+    robot.close()
+
+
+@pytest.mark.parametrize("brick_server", [600.0], indirect=True)
+def test_the_brick_server_brakes_when_the_pc_goes_away(
+    brick_server: tuple[int, FakeBrick], paper_robot: RobotProfile
+) -> None:
+    port, brick = brick_server
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot.set_wheel_speeds(200.0, 200.0)
+    brick.step()
+    assert robot.link is not None and brick.motors["outC"].running
+    robot.link.close()  # as when mazebot is killed: the socket closes
+    wait_for_stop(brick, "outC")  # within BRAKES_WITHIN_S: long before 600 s of quiet
+    brick.step()
+    assert braked(brick)
 
 
 def test_the_brick_server_runs_on_the_bricks_python_3_7() -> None:

@@ -17,8 +17,9 @@ from mazebot.errors import MazebotError
 from mazebot.maze import Maze, Wall, load_maze, parse_maze
 
 ROOT = Path(__file__).resolve().parents[1]
-MICROMOUSE = Path(__file__).resolve().parents[2] / "shared" / "mazes" / "micromouse"
+MICROMOUSE = ROOT / "mazes" / "micromouse"  # the contest mazes, copied into the project
 CLASSIC = sorted((MICROMOUSE / "classic").glob("*.txt"))
+TRAINING = sorted((MICROMOUSE / "training").glob("*.txt"))
 PAPER = ROOT / "mazes" / "paper.yaml"
 DEAD_END = ROOT / "mazes" / "dead_end.yaml"
 
@@ -203,8 +204,22 @@ def test_classic_micromouse_mazes_load(path: Path) -> None:
     assert maze.route()[-1] in maze.goal_cells
 
 
-def test_there_are_13_classic_mazes() -> None:
+def test_the_micromouse_folders_hold_every_maze() -> None:
+    # a missing or emptied folder fails here, not as tests that silently cover nothing
     assert len(CLASSIC) == 13
+    assert len(TRAINING) == 16
+
+
+@pytest.mark.parametrize("path", TRAINING, ids=lambda p: p.stem)
+def test_training_micromouse_mazes_are_grids_without_a_start_or_goal(path: Path) -> None:
+    # None of the training files marks S or G, so none loads yet (issue 8); until then
+    # the grid itself must read cleanly: the only problems are the two missing marks.
+    with pytest.raises(MazebotError) as caught:
+        load_maze(path)
+    assert [p.message for p in caught.value.problems] == [
+        "no start: put 'S' in the start cell",
+        "no goal: mark the goal cells with 'G'",
+    ]
 
 
 @pytest.mark.parametrize("path", CLASSIC[:3], ids=lambda p: p.stem)

@@ -109,15 +109,19 @@ def test_wheels_integrate_commanded_speed_over_simulated_time(profile: RobotProf
     assert robot.wheel_positions() == pytest.approx((540.0, -135.0))
 
 
-def test_advance_never_goes_back_and_stop_holds_the_wheels(profile: RobotProfile) -> None:
+def test_advance_never_goes_back_and_stop_holds_the_wheels(
+    profile: RobotProfile, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def no_sleep(seconds: float) -> None:
+        raise AssertionError(f"the mock slept {seconds} s of wall time")
+
+    monkeypatch.setattr(time, "sleep", no_sleep)  # simulated time: an hour passes at once
     robot = mock(profile)
     run_for(robot, 100.0, 100.0, 2.0)
     robot.advance(1.0)
     assert robot.now() == 2.0
     robot.stop()
-    started = time.monotonic()
     robot.advance(3600.0)
-    assert time.monotonic() - started < 0.5  # simulated time: an hour passes at once
     assert robot.now() == 3600.0
     assert robot.wheel_positions() == pytest.approx((200.0, 200.0))
 

@@ -481,16 +481,25 @@ trees:
 """
 
 
-def test_timeout_fires_after_backend_time_not_wall_time(compile_text, profile) -> None:
+def test_timeout_fires_after_backend_time_not_wall_time(
+    compile_text, profile, monkeypatch: pytest.MonkeyPatch
+) -> None:
     tree = compile_text(DRIVE_WITH_TIMEOUT.format(after='"100 s"'))
     robot = mock(profile)  # the front never comes close
-    started = time.monotonic()
+    # A wall clock that races an hour ahead at each look, and no sleeping: a Timeout on the
+    # wall clock would fire at the first tick, one that waited in real time would fail here.
+    hours = iter(range(10**9))
+    monkeypatch.setattr(time, "monotonic", lambda: 3600.0 * next(hours))
+    monkeypatch.setattr(time, "time", lambda: 3600.0 * next(hours))
+
+    def no_sleep(seconds: float) -> None:
+        raise AssertionError(f"slept {seconds} s of wall time")
+
+    monkeypatch.setattr(time, "sleep", no_sleep)
     result = run(tree, robot, profile, time_limit_s=1000.0)
-    wall_s = time.monotonic() - started
     assert result.outcome == "failed"
-    assert result.time_s == pytest.approx(100.0, abs=0.051)
+    assert result.time_s == pytest.approx(100.0, abs=0.051)  # of mock time, 2000 ticks
     assert "timed out after 100 s" in result.reason
-    assert wall_s < 1.0  # 100 s of mock time, 2000 ticks
     assert named(tree, "drive").status == Status.INVALID  # the child was halted
 
 

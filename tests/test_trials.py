@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import json
 import os
+import queue
 import signal
 import subprocess
 import sys
 import textwrap
-import time
+import threading
 from concurrent.futures import Future
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
+from typing import IO
 
 import pytest
 
@@ -73,15 +75,19 @@ def test_rows_are_ordered_by_maze_then_trial_and_seeded() -> None:
 
 
 def test_parallel_rows_equal_in_process_rows(no_wall: RunSettings) -> None:
-    one = run_trials(no_wall, [None], n=3, seed=3, jobs=1, progress=False)
-    two = run_trials(no_wall, [None], n=3, seed=3, jobs=2, progress=False)
+    seen: list[TrialRow] = []  # each row as it finishes
+    one = run_trials(no_wall, [None], n=3, seed=3, jobs=1, progress=False, on_row=seen.append)
+    assert seen == one
+    seen.clear()
+    two = run_trials(no_wall, [None], n=3, seed=3, jobs=2, progress=False, on_row=seen.append)
     assert one == two
+    assert sorted(seen, key=lambda r: r.trial) == two
     assert [r.trial for r in two] == [1, 2, 3]
     assert all(r.maze == no_wall.scenario for r in two)  # no maze: the scenario names the rows
 
 
-@pytest.mark.skipif("sim" not in default_registry().backends, reason="no sim backend")
 def test_sim_trials_depend_on_the_seed_only() -> None:
+    assert "sim" in default_registry().backends  # a missing backend fails, never skips
     base = RunSettings(tree=TREE, backend="sim", preset="paper")
     one = run_trials(base, [PAPER_MAZE], n=4, seed=0, jobs=1, progress=False)
     two = run_trials(base, [PAPER_MAZE], n=4, seed=0, jobs=2, progress=False)
@@ -153,6 +159,13 @@ def test_a_dead_worker_gives_an_error_row() -> None:
     assert "worker process failed: BrokenProcessPool" in dead.reason
 
 
+def _read_lines(stream: IO[str], into: queue.Queue[str | None]) -> None:
+    """Every line of a child's output as it comes, then None at its end."""
+    for line in stream:
+        into.put(line.rstrip("\n"))
+    into.put(None)
+
+
 def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) -> None:
     script = tmp_path / "many.py"
     script.write_text(
@@ -161,30 +174,53 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) ->
             from mazebot.session import RunSettings
             from mazebot.trials import TrialsInterrupted, run_trials
 
+            def finished(row):
+                print("finished", row.trial, flush=True)
+
             if __name__ == "__main__":
+                settings = RunSettings(tree={TREE!r}, backend="mock")
                 try:
-                    run_trials(RunSettings(tree={TREE!r}, backend="mock"), [None], n=10000, jobs=2)
+                    run_trials(settings, [None], n=10000, jobs=2, on_row=finished)
                 except TrialsInterrupted as stop:
-                    print(len(stop.rows), {{r.outcome for r in stop.rows}})
+                    print("kept", len(stop.rows), *sorted({{r.outcome for r in stop.rows}}))
                     raise SystemExit(130)
             """
         ),
         encoding="utf-8",
     )
-    child = subprocess.Popen(
-        [sys.executable, str(script)],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # its own process group, as a terminal's Ctrl-C reaches it
-    )
-    time.sleep(1.5)
-    os.killpg(child.pid, signal.SIGINT)
-    out, err = child.communicate(timeout=20)
-    assert child.returncode == 130, err
-    assert out.strip().endswith("{'escaped'}")
-    assert "Traceback" not in err
+    err = tmp_path / "stderr.txt"
+    with err.open("w", encoding="utf-8") as err_file:
+        child = subprocess.Popen(
+            [sys.executable, str(script)],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=err_file,
+            text=True,
+            start_new_session=True,  # its own process group, as a terminal's Ctrl-C reaches it
+        )
+    assert child.stdout is not None
+    lines: queue.Queue[str | None] = queue.Queue()
+    threading.Thread(target=_read_lines, args=(child.stdout, lines), daemon=True).start()
+    try:
+        # Ctrl-C once the first row has finished, however long the workers took to start;
+        # the bounds only keep a broken child from hanging the tests.
+        first = lines.get(timeout=300)
+        assert first is not None and first.startswith("finished "), err.read_text()
+        os.killpg(child.pid, signal.SIGINT)
+        assert child.wait(timeout=300) == 130, err.read_text()
+    finally:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
+    out = [first]
+    while (line := lines.get(timeout=60)) is not None:
+        out.append(line)
+    *finished, last = out
+    assert finished and all(line.startswith("finished ") for line in finished), out
+    kept, count, outcomes = last.split(" ", 2)
+    assert kept == "kept" and int(count) >= len(finished), out  # every row reported is kept
+    assert outcomes == "escaped"
+    assert "Traceback" not in err.read_text()
 
 
 def test_no_progress_bar_when_stderr_is_not_a_terminal(capfd: pytest.CaptureFixture[str]) -> None:
