@@ -326,9 +326,8 @@ def mutants(draw: st.DrawFn, text: str) -> str:
         )
         at = draw(st.integers(0, max(len(text) - 1, 0)))
         line = draw(st.integers(0, len(lines) - 1))
-        char = draw(
-            st.one_of(st.sampled_from(YAML_CHARS), st.sampled_from(text or "x"), st.characters())
-        )
+        any_char = st.characters(exclude_categories=("Cs",))  # no file holds a lone surrogate
+        char = draw(st.one_of(st.sampled_from(YAML_CHARS), st.sampled_from(text or "x"), any_char))
         if kind == "delete":
             text = text[:at] + text[at + draw(st.integers(1, 8)) :]
         elif kind == "insert":
