@@ -18,8 +18,8 @@ from mazebot.profile import RobotProfile
 
 
 def verdict(label: str, value: float, target: str) -> str:
-    """One result line: the measured ratio, its target (`<= 1.05`, `>= 300`) and PASS or
-    MISS. Only ratios measured side by side in the same run are judged this way."""
+    """One result line: a measured number, its target (`<= 1.05`, `>= 300`) and PASS or
+    MISS, so a reader sees at once which targets this run met."""
     op, bound = target.split()
     met = value <= float(bound) if op == "<=" else value >= float(bound)
     shown = f"{value:.0f}" if abs(value) >= 100 else f"{value:.3f}"

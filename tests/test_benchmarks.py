@@ -1,0 +1,45 @@
+"""The benchmarks run and judge each target with PASS or MISS; their timings are not tested
+(a busy machine would fail them), only that they print a verdict beside every target."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.parametrize(
+    ("script", "args", "targets"),
+    [
+        (
+            "tick_overhead.py",
+            ["--ticks", "20", "--rounds", "1"],
+            {"yaml/hand (same leaves)": "<= 1.05"},
+        ),
+        (
+            "sim_speed.py",
+            ["--rounds", "1"],
+            {"real-time factor": ">= 300", "mazebot/bare": "<= 1.3"},
+        ),
+    ],
+)
+def test_a_benchmark_prints_pass_or_miss_beside_each_target(
+    script: str, args: list[str], targets: dict[str, str]
+) -> None:
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    verdicts = re.findall(
+        r"^(.+?)\s+=\s+[\d.]+\s+target (\S+ \S+)\s+(PASS|MISS)$", done.stdout, re.M
+    )
+    assert {label.strip(): target for label, target, _ in verdicts} == targets, done.stdout
