@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Callable
 from pathlib import Path
 
@@ -25,6 +26,12 @@ from mazebot.trace import TraceWriter
 settings.register_profile("mazebot", deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("ci", settings.get_profile("mazebot"), derandomize=True, print_blob=True)
 settings.load_profile("ci" if os.environ.get("CI") else "mazebot")
+
+# The Ctrl-C tests need Ctrl-C to raise KeyboardInterrupt, here and in the children they
+# start, as in a terminal; a shell without job control starts its background jobs (a CI
+# script's `&`, a nohup) with SIGINT ignored, and children inherit that.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parent.parent
 
