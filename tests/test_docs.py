@@ -818,6 +818,28 @@ def test_a_quoted_number_is_what_the_command_prints(quote: Quote, scratch: Path)
     assert tuple(quoted) == tuple(quote.actual(*results)), f"{quote.page} is stale"
 
 
+def test_the_merged_wall_count_of_the_contest_maze() -> None:
+    """docs/mazes.md quotes Python, not a command: load_maze's counts for one contest maze."""
+    from mazebot.maze import load_maze
+
+    page = _collapse((ROOT / "docs" / "mazes.md").read_text(encoding="utf-8"))
+    found = re.search(
+        r"\(`(mazes/micromouse/[^`]+)`\) has (\d+) unit walls but only (\d+) segments", page
+    )
+    assert found, "docs/mazes.md no longer quotes the contest maze's wall counts"
+    maze = load_maze(ROOT / found[1])
+    assert (found[2], found[3]) == (str(maze.unit_wall_count), str(len(maze.walls)))
+
+
+def test_a_bad_scenario_is_rejected_by_run_as_by_validate(scratch: Path) -> None:
+    """docs/mock.md: `mazebot run TREE --backend mock --scenario s.yaml` says the same."""
+    page = _collapse((ROOT / "docs" / "mock.md").read_text(encoding="utf-8"))
+    assert "`mazebot run TREE --backend mock --scenario s.yaml` says the same" in page
+    checked = run("mazebot validate s.yaml", scratch)
+    ran = run("mazebot run trees/hill_climb.yaml --backend mock --scenario s.yaml", scratch)
+    assert (ran.code, ran.err) == (checked.code, checked.err) and ran.code == EXIT_BAD_INPUT
+
+
 # -- exit statuses
 
 
