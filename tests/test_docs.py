@@ -160,20 +160,26 @@ class Result:
         return [line.rstrip() for line in (self.out + self.err).splitlines()]
 
 
-def _profile_copy(old: str, new: str, counts: int = 1) -> str:
+def _profile_copy(*edits: tuple[str, str]) -> str:
+    """robots/ev3_paper.yaml with each (old, new) replaced; each old must be there once."""
     text = (ROOT / "robots" / "ev3_paper.yaml").read_text(encoding="utf-8")
-    assert text.count(old) == counts, f"robots/ev3_paper.yaml no longer has {old!r}"
-    return text.replace(old, new)
+    for old, new in edits:
+        assert text.count(old) == 1, f"robots/ev3_paper.yaml no longer has {old!r} once"
+        text = text.replace(old, new)
+    return text
 
 
 # Robot profiles the pages describe as copies of the paper's with a number changed.
 DERIVED_FILES: dict[str, Callable[[], str]] = {
-    "bumper.yaml": lambda: _profile_copy("front_cm: 7.5 ", "front_cm: 8.0 ").replace(
-        "front: {port: in1, x_cm: 4.0,", "front: {port: in1, x_cm: 8.0,"
+    "bumper.yaml": lambda: _profile_copy(
+        ("front_cm: 7.5 ", "front_cm: 8.0 "),
+        ("front: {port: in1, x_cm: 4.0,", "front: {port: in1, x_cm: 8.0,"),
     ),
-    "slips_only.yaml": lambda: _profile_copy("misread_probability: 0.07", "misread_probability: 0"),
+    "slips_only.yaml": lambda: _profile_copy(
+        ("misread_probability: 0.07", "misread_probability: 0")
+    ),
     "misreads_only.yaml": lambda: _profile_copy(
-        "turn_slip_probability: 0.055", "turn_slip_probability: 0"
+        ("turn_slip_probability: 0.055", "turn_slip_probability: 0")
     ),
 }
 
@@ -187,9 +193,7 @@ def scratch(tmp_path_factory: pytest.TempPathFactory) -> Path:
         if block.file:
             (folder / block.file).write_text(block.text, encoding="utf-8")
     for name, make in DERIVED_FILES.items():
-        text = make()
-        assert "x_cm: 8.0" in text or name != "bumper.yaml"
-        (folder / name).write_text(text, encoding="utf-8")
+        (folder / name).write_text(make(), encoding="utf-8")
     return folder
 
 
@@ -815,7 +819,9 @@ def test_a_quoted_number_is_what_the_command_prints(quote: Quote, scratch: Path)
     quoted = matches[0].groups()
     if quote.raw and len(quoted) == 1 and quoted[0].lstrip().startswith("|"):
         quoted = table_rows(quoted[0])
-    assert tuple(quoted) == tuple(quote.actual(*results)), f"{quote.page} is stale"
+    assert tuple(quoted) == tuple(quote.actual(*results)), (
+        f"{quote.page} is stale: `{quote.shown}` prints otherwise now"
+    )
 
 
 def test_the_merged_wall_count_of_the_contest_maze() -> None:
