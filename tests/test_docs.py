@@ -13,8 +13,7 @@ Conventions the pages follow, and this file checks:
 - A number quoted in prose from a command's output has a row in QUOTES: the page, the
   command as the page shows it (it must be on the page), a regex whose groups are the
   quoted numbers, the commands the test runs, and how to read the same numbers from their
-  output. Commands that take seconds (trials of 20 and 100 runs) are marked slow and run
-  in CI (CI set) or with MAZEBOT_SLOW_DOCS=1; the others always.
+  output. Every command runs once a session, however many rows quote it.
 
 Commands run in a scratch folder that holds the file= blocks, the derived robot profiles
 below and links to the checkout's trees/, mazes/, robots/ and scenarios/, so relative paths
@@ -49,7 +48,6 @@ from mazebot.profile import load_profile
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 SENSORS = load_profile(ROOT / "robots" / "ev3_paper.yaml").sensor_names
-SLOW = bool(os.environ.get("CI") or os.environ.get("MAZEBOT_SLOW_DOCS"))
 
 
 # -- the pages' fenced blocks
@@ -301,7 +299,6 @@ class Quote:
     pattern: str  # over the page with its whitespace collapsed; the groups are the quote
     actual: Callable[..., tuple[Any, ...]]  # the same from the runs' results
     runs: tuple[str, ...] = ()  # what the test runs; default: `shown`
-    slow: bool = False
     raw: bool = False  # match the page as written, not with its whitespace collapsed
 
     def __str__(self) -> str:
@@ -530,7 +527,6 @@ QUOTES = [
             str(only(t["turns"] for t in trials(r))),
         ),
         runs=(DEFAULT_20 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/simulator.md",
@@ -543,7 +539,6 @@ QUOTES = [
             str(sum(t["outcome"] == "loop" for t in trials(r))),
         ),
         runs=(PAPER_100 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/simulator.md",
@@ -551,7 +546,6 @@ QUOTES = [
         r"slips alone fail (\d+) trials in 100 and misreads alone (\d+)",
         lambda *rs: tuple(str(len(trials(r)) - len(escapes(r))) for r in rs),
         runs=tuple(f"{PAPER_100} --robot {p}.yaml --json" for p in ("slips_only", "misreads_only")),
-        slow=True,
     ),
     Quote(
         "docs/simulator.md",
@@ -662,7 +656,6 @@ QUOTES = [
         r"as the command sums them up:\n\n```\n(.*?)\n```",
         lambda r: ("\n".join(summary_lines(r)),),
         runs=(PAPER_100,),
-        slow=True,
         raw=True,
     ),
     Quote(
@@ -692,7 +685,6 @@ QUOTES = [
             str(max(t["turns"] for t in escapes(r) if t["turns"] != 6)),
         ),
         runs=(PAPER_100 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/results.md",
@@ -701,7 +693,6 @@ QUOTES = [
         r"only\) (\d+) times",
         lambda *rs: tuple(str(len(trials(r)) - len(escapes(r))) for r in rs),
         runs=tuple(f"{PAPER_100} --robot {p}.yaml --json" for p in ("slips_only", "misreads_only")),
-        slow=True,
     ),
     Quote(
         "docs/results.md",
@@ -709,7 +700,6 @@ QUOTES = [
         r"## The simulator, default model \(no preset\)\n\n```\n.*?\n```\n\n```\n(.*?)\n```",
         lambda r: ("\n".join(summary_lines(r)),),
         runs=(DEFAULT_20,),
-        slow=True,
         raw=True,
     ),
     Quote(
@@ -718,7 +708,6 @@ QUOTES = [
         r"\(([\d.]+) s in every seed\.\)",
         lambda r: (str(only(f2(t["time_s"]) for t in trials(r))),),
         runs=(DEFAULT_20 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/results.md",
@@ -726,7 +715,6 @@ QUOTES = [
         r"\| hill_climb.yaml \| dead_end.yaml \| (\d+) of (\d+) \((\d+)-(\d+)%\) \| - \|",
         lambda r: summary_cells(r, "mazes/dead_end.yaml"),
         runs=(DEAD_END_20 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/results.md",
@@ -738,7 +726,6 @@ QUOTES = [
             str(only(f2(t["time_s"]) for t in trials(r))),
         ),
         runs=(DEAD_END_20 + " --json",),
-        slow=True,
     ),
     *(
         Quote(
@@ -748,7 +735,6 @@ QUOTES = [
             r"([\d.]+) ± ([\d.]+) s \| (\d+) \| ([\d.]+) cm \|",
             lambda r, maze=maze: summary_cells(r, f"mazes/{maze}"),
             runs=(BACKTRACK_20 + " --json",),
-            slow=True,
         )
         for maze in ("paper.yaml", "dead_end.yaml")
     ),
@@ -763,7 +749,6 @@ QUOTES = [
             f1(statistics.mean(t["time_s"] for t in clean(r))),
         ),
         runs=(PAPER_100 + " --json",),
-        slow=True,
     ),
     Quote(
         "docs/results.md",
@@ -780,7 +765,6 @@ QUOTES = [
             str(sum(t["outcome"] == "loop" for t in trials(r))),
         ),
         runs=(PAPER_100 + " --json",),
-        slow=True,
     ),
 ]
 
@@ -807,8 +791,6 @@ def test_every_quote_names_a_page_and_a_command_on_it() -> None:
 
 @pytest.mark.parametrize("quote", QUOTES, ids=str)
 def test_a_quoted_number_is_what_the_command_prints(quote: Quote, scratch: Path) -> None:
-    if quote.slow and not SLOW:
-        pytest.skip("takes seconds: runs in CI, or with MAZEBOT_SLOW_DOCS=1")
     text = (ROOT / quote.page).read_text(encoding="utf-8")
     flags = re.S if quote.raw else 0
     matches = list(re.finditer(quote.pattern, text if quote.raw else _collapse(text), flags))

@@ -320,11 +320,8 @@ def test_gif_shows_the_walls_and_the_robot_moving(route_trace: Path, tmp_path: P
 
 
 def test_pictures_of_a_real_sim_run(tmp_path: Path) -> None:
-    from mazebot.registry import default_registry
     from mazebot.session import RunSettings, run
 
-    if "sim" not in default_registry().backends:
-        pytest.skip("the sim backend is not registered yet")
     trace = tmp_path / "run.jsonl"
     outcome = run(RunSettings(tree=str(ROOT / "trees" / "hill_climb.yaml"), trace=str(trace)))
     plot_run(trace, tmp_path / "run.png")
