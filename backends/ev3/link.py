@@ -12,14 +12,13 @@ from collections.abc import Sequence
 from contextlib import suppress
 from importlib.metadata import version
 from typing import Any
-from urllib.parse import urlsplit
 
 import rpyc
 from mazebot.backends.ev3.modules import BRAKE, MODULES, Ev3dev2Modules, first_line
 from rpyc.core.service import ClassicService
-from rpyc.utils.classic import DEFAULT_SERVER_PORT
 from rpyc.utils.factory import connect_stream
 
+from mazebot.address import parse_address  # the engine's: the CLI checks --address too
 from mazebot.errors import MazebotError
 
 CONNECT_TIMEOUT_S = 3.0
@@ -28,21 +27,6 @@ RESCUE_TIMEOUT_S = 2.0  # to connect again and stop the motors, after the link b
 
 LOST = (EOFError, ConnectionError, TimeoutError)
 """What RPyC raises when the other end is gone: closed, reset, or silent past the timeout."""
-
-
-def parse_address(address: str) -> tuple[str, int]:
-    """`host` or `host:port` (IPv6 in brackets) -> (host, port); the port defaults to 18812."""
-    parts = urlsplit("//" + address)
-    try:
-        port = parts.port
-    except ValueError:
-        port = -1
-    if not parts.hostname or port == -1 or parts.path or parts.query or parts.fragment:
-        raise MazebotError(
-            f"--address {address!r}: expected HOST or HOST:PORT, e.g. ev3dev.local or "
-            f"192.168.1.20:{DEFAULT_SERVER_PORT}"
-        )
-    return parts.hostname, port or DEFAULT_SERVER_PORT
 
 
 def _connect(host: str, port: int, timeout_s: float, attempts: int) -> Any:
