@@ -1,0 +1,126 @@
+"""The motor commands the EV3 backend writes, through the real python-ev3dev2, to an
+emulated sysfs (test_ev3_backend's FakeBrick and virtual clock), with ev3dev2 imported
+here as on the brick.
+
+The backend drops a speed command equal to the last one sent (each costs two sysfs writes
+a tick); a stop must clear that memory, or the next identical command after a stop would
+be dropped and the robot would stay still while the tree believes it drives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from mazebot.backends.ev3 import Ev3Backend, Ev3Robot
+from test_ev3_backend import FakeBrick, use_virtual_time
+
+from mazebot.errors import MazebotError
+from mazebot.profile import RobotProfile
+from mazebot.robot import BackendOptions
+
+PORTS = ("outB", "outC")  # left, right in robots/ev3_paper.yaml
+
+
+@pytest.fixture
+def brick(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> FakeBrick:
+    import ev3dev2
+
+    clock = use_virtual_time(monkeypatch)  # the backend's clock moves only when it sleeps
+    brick = FakeBrick.paper(tmp_path / "class", clock.monotonic)
+    monkeypatch.setattr(ev3dev2.Device, "DEVICE_ROOT_PATH", str(brick.root))
+    return brick
+
+
+@pytest.fixture
+def robot(brick: FakeBrick, paper_robot: RobotProfile) -> Iterator[Ev3Robot]:
+    made = Ev3Backend(BackendOptions(paper_robot))
+    brick.step()  # the kernel takes the stop the robot starts with
+    yield made
+    made.close()
+
+
+def sent(brick: FakeBrick) -> dict[str, tuple[str, str]]:
+    """What was written to each motor since the kernel's last turn: (command, speed_sp)."""
+    return {port: (brick.read(port, "command"), brick.read(port, "speed_sp")) for port in PORTS}
+
+
+def test_the_same_speed_after_a_stop_is_sent_again(robot: Ev3Robot, brick: FakeBrick) -> None:
+    robot.set_wheel_speeds(300.0, 300.0)
+    assert sent(brick) == {"outB": ("run-forever", "300"), "outC": ("run-forever", "300")}
+    brick.step()
+    robot.stop()
+    brick.step()
+    robot.set_wheel_speeds(300.0, 300.0)  # drive on after the stop, as DriveUntil does
+    assert sent(brick) == {"outB": ("run-forever", "300"), "outC": ("run-forever", "300")}
+    brick.step()
+    assert all(brick.motors[port].running for port in PORTS)
+
+
+def test_a_repeated_speed_is_not_written_again(robot: Ev3Robot, brick: FakeBrick) -> None:
+    robot.set_wheel_speeds(200.0, -200.0)
+    brick.step()
+    robot.set_wheel_speeds(200.0, -200.0)
+    assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
+    robot.set_wheel_speeds(200.0, -199.0)  # one wheel differs: both are written
+    assert sent(brick) == {"outB": ("run-forever", "200"), "outC": ("run-forever", "-199")}
+
+
+def test_a_stop_brakes_even_right_after_a_stop(robot: Ev3Robot, brick: FakeBrick) -> None:
+    robot.stop()
+    brick.step()
+    robot.stop()  # the runner stops again at the end of a run: it must reach the motors
+    for port in PORTS:
+        assert (brick.read(port, "command"), brick.read(port, "stop_action")) == ("stop", "brake")
+    brick.step()
+    assert [brick.motors[p].commands for p in PORTS] == [["stop", "stop", "stop"]] * 2
+
+
+@pytest.mark.parametrize(
+    ("deg_s", "counts"),
+    [(0.4, 0), (0.5, 0), (0.6, 1), (-0.6, -1), (1049.6, 1050), (1050.4, 1050), (-2000.0, -1050)],
+)
+def test_speeds_become_whole_tacho_counts_within_the_motors_limit(
+    robot: Ev3Robot, brick: FakeBrick, deg_s: float, counts: int
+) -> None:
+    robot.set_wheel_speeds(deg_s, -deg_s)
+    brick.step()
+    assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (counts, -counts)
+
+
+def test_the_profiles_speed_limit_applies_when_lower_than_the_motors(
+    brick: FakeBrick, paper_robot: RobotProfile
+) -> None:
+    robot = Ev3Backend(BackendOptions(replace(paper_robot, max_wheel_speed_deg_s=500.0)))
+    try:
+        robot.set_wheel_speeds(500.4, -700.0)
+        brick.step()
+        assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (500, -500)
+    finally:
+        robot.close()
+
+
+@pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
+def test_a_speed_that_is_not_finite_is_refused_before_anything_is_written(
+    robot: Ev3Robot, brick: FakeBrick, bad: float
+) -> None:
+    with pytest.raises(MazebotError, match="wheel speeds must be finite"):
+        robot.set_wheel_speeds(100.0, bad)
+    with pytest.raises(MazebotError, match="wheel speeds must be finite"):
+        robot.set_wheel_speeds(bad, 100.0)
+    assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
+
+
+def test_a_motor_that_fails_to_stop_does_not_keep_the_other_running(
+    robot: Ev3Robot, brick: FakeBrick
+) -> None:
+    robot.set_wheel_speeds(300.0, 300.0)
+    brick.step()
+    brick.unplug("outB")  # the left motor's cable comes out: its sysfs directory goes
+    device = robot.left.device
+    device._stop_action = device._command = None  # ev3dev2 must open them anew, and fails
+    with pytest.raises(MazebotError, match=r"^stopping the left motor on outB: .* no longer"):
+        robot.stop()
+    assert (brick.read("outC", "command"), brick.read("outC", "stop_action")) == ("stop", "brake")
