@@ -1,10 +1,15 @@
 """The `mazebot` command: run, trials, validate, nodes, export, examples.
 
 Exit status: 0 when the robot escaped (or the command did its job), 1 for any other outcome
-of a run, 2 for bad input, 3 when a fault cut the run short, 130 when interrupted, and 141
-when stdout was closed before everything was written (`mazebot nodes | head -n 1`): the
-command then stops quietly, as a Unix tool killed by SIGPIPE does (128 + 13), so a shell
-reports the same status it reports for `yes | head -n 1`.
+of a run, 2 for bad input, 3 when a fault cut the run short or a file the run was to write
+(--trace, --plot, --gif) could not be written (the outcome is printed all the same), 130
+when interrupted, and 141 when stdout was closed before everything was written (`mazebot
+nodes | head -n 1`): the command then stops quietly, as a Unix tool killed by SIGPIPE does
+(128 + 13), so a shell reports the same status it reports for `yes | head -n 1`.
+
+Ctrl-C and SIGTERM are handled from the first line of `main` to the last: at any moment the
+command exits 130 quietly (during a run, after the motors were stopped and the outcome
+printed).
 """
 
 from __future__ import annotations
@@ -12,12 +17,17 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import math
 import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from types import FrameType
+from typing import TYPE_CHECKING, Any, NoReturn
 
+from mazebot.address import address_problem
 from mazebot.errors import MazebotError, RunFault
 from mazebot.outcome import Outcome
 
@@ -31,13 +41,24 @@ EXIT_CLOSED_PIPE = 141
 """stdout was closed early, e.g. by `| head`: 128 + SIGPIPE, what a shell shows for a Unix tool
 that the closed pipe ended."""
 
+TICK_S = (0.001, 1.0)
+"""--tick-s, from and to: a shorter tick runs no faster on a backend, a longer one misses walls."""
+TIME_LIMIT_S = (0.001, 4 * 3600.0)
+"""--time-limit-s: four hours of backend time, more than an EV3's batteries last."""
+SEEDS = (0, 2**63 - 1)
+"""--seed: what a 64-bit signed integer holds, the sim's random.Random takes and JSON readers keep."""
+MAX_TRIALS = 100_000
+"""trials -n, and the trials of all the mazes together."""
+MAX_JOBS = 256
+
 EPILOG = """\
 exit status:
   0    the robot escaped, or the command did its job
   1    any other outcome of a run (collision, stuck, timeout ...); a trial that crashed
   2    bad input: a tree, maze, robot or scenario file, a flag (the message says where)
-  3    a fault cut the run short (the link to the EV3 lost)
-  130  interrupted (Ctrl-C)
+  3    a fault cut the run short (the link to the EV3 lost), or a file the run was to
+       write (--trace, --plot, --gif) could not be written; the outcome is still printed
+  130  interrupted (Ctrl-C, SIGTERM), at any moment
   141  stdout closed before everything was written (mazebot nodes | head -n 1):
        the command stops quietly, as Unix tools do
 
@@ -46,19 +67,84 @@ Every command has its own --help, e.g. mazebot run --help."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command; `argv` None is this process's own command line (`mazebot ...`).
+
+    Ctrl-C and SIGTERM raise KeyboardInterrupt from here on (a run turns them into its
+    `interrupted` outcome itself), so that every `finally` runs and the command exits 130
+    without a traceback. In the process's own command, a signal while that is under way,
+    or after the command is over, ends the process at once with 130; called with `argv`,
+    `main` puts the caller's handlers back when it returns."""
+    signals = _Signals(own_process=argv is None)
     try:
-        parser = _parser()
-        args = parser.parse_args(argv)
         try:
-            return int(args.command(args))
-        except MazebotError as error:
-            for problem in error.problems:
-                print(f"mazebot: error: {problem}", file=sys.stderr)
-            return EXIT_FAULT if isinstance(error, RunFault) else EXIT_BAD_INPUT
+            code = _command(argv)
+            _flush()  # what is still buffered is written now, while 141 can still be said
+            return code
         except KeyboardInterrupt:
             return EXIT_INTERRUPTED
-    except BrokenPipeError:
-        return _stdout_closed()
+        except BrokenPipeError:
+            return _stdout_closed()
+    except KeyboardInterrupt:  # a second one, while the first was handled
+        return EXIT_INTERRUPTED
+    finally:
+        signals.finish()
+
+
+def _command(argv: Sequence[str] | None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.command(args))
+    except MazebotError as error:
+        for problem in error.problems:
+            print(f"mazebot: error: {problem}", file=sys.stderr)
+        return EXIT_FAULT if isinstance(error, RunFault) else EXIT_BAD_INPUT
+
+
+class _Signals:
+    """SIGINT and SIGTERM for the whole command, installed before anything else."""
+
+    def __init__(self, own_process: bool) -> None:
+        self.own_process = own_process
+        self.ending = False  # a KeyboardInterrupt is on its way, or the command is over
+        self.previous: dict[int, Any] = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.previous[sig] = signal.signal(sig, self._handle)
+
+    def _handle(self, _signum: int, _frame: FrameType | None) -> None:
+        if self.ending and self.own_process:
+            _exit_now(EXIT_INTERRUPTED)
+        self.ending = True
+        raise KeyboardInterrupt
+
+    def finish(self) -> None:
+        if self.own_process:
+            try:
+                _flush()
+            except OSError:  # stdout closed: the interpreter's last flush must not fail again
+                _stdout_closed()
+            self.ending = True  # from here on a signal exits at once: nothing is left to do
+            return
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+
+
+def _flush() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            stream.flush()
+
+
+def _exit_now(code: int) -> NoReturn:
+    """End the process without unwinding: what was printed is written, nothing else runs."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError, RuntimeError):  # closed, or a write under way
+            pass
+    os._exit(code)
 
 
 def _stdout_closed() -> int:
@@ -87,6 +173,12 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
         if text and "{presets}" in text:
             text = text.replace("{presets}", ", ".join(_preset_names()) or "none")
         return text
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        """Wrapped at spaces only: an option named in a help (--time-limit-s) stays whole."""
+        import textwrap
+
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -135,22 +227,23 @@ def _parser() -> argparse.ArgumentParser:
         "-n",
         "--trials",
         dest="n",
-        type=int,
+        type=_whole(1, MAX_TRIALS),
         required=True,
         metavar="N",
-        help="trials per maze (required)",
+        help=f"trials per maze, 1 to {MAX_TRIALS} (required)",
     )
     trials.add_argument(
         "-j",
         "--jobs",
-        type=int,
+        type=_whole(0, MAX_JOBS),
         default=1,
         metavar="N",
-        help="worker processes; 0: one per CPU (default: %(default)s, in this process)",
+        help=f"worker processes, up to {MAX_JOBS}; 0: one per CPU "
+        "(default: %(default)s, in this process)",
     )
     trials.add_argument(
         "--max-rows",
-        type=int,
+        type=_whole(0, MAX_TRIALS),
         metavar="N",
         help="list at most N trials per maze (default: all of them)",
     )
@@ -273,20 +366,22 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
         metavar="FILE",
         help=f"script of sensor readings for the mock (default: {_shown(DEFAULT_SCENARIO)})",
     )
+    seeds = f"a whole number from {SEEDS[0]} to 2**63-1"
     if mazes:
         parser.add_argument(
             "--seed",
-            type=int,
+            type=_whole(*SEEDS),
             default=0,
             help="seed of the first trial on each maze: trial i (from 1) runs with seed "
-            "SEED+i-1, so `mazebot run --seed SEED+i-1` replays it (default: %(default)s)",
+            f"SEED+i-1, so `mazebot run --seed SEED+i-1` replays it; {seeds} "
+            "(default: %(default)s)",
         )
     else:
         parser.add_argument(
             "--seed",
-            type=int,
+            type=_whole(*SEEDS),
             default=0,
-            help="random seed of the simulation (default: %(default)s)",
+            help=f"random seed of the simulation, {seeds} (default: %(default)s)",
         )
     parser.add_argument(
         "--preset",
@@ -296,8 +391,9 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
     )
     parser.add_argument(
         "--address",
+        type=_address,
         metavar="HOST",
-        help="host of the EV3 reached over RPyC, e.g. ev3dev.local "
+        help="host of the EV3 reached over RPyC, HOST or HOST:PORT, e.g. ev3dev.local "
         "(default: none, the EV3 devices of this machine)",
     )
     parser.add_argument(
@@ -309,32 +405,83 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
     )
     parser.add_argument(
         "--tick-s",
-        type=_positive,
+        type=_seconds(*TICK_S),
         default=0.05,
         metavar="S",
-        help="tick period in seconds of backend time (default: %(default)s)",
+        help=f"tick period in seconds of backend time, {TICK_S[0]:g} to {TICK_S[1]:g} "
+        "(default: %(default)s)",
     )
     parser.add_argument(
         "--time-limit-s",
-        type=_positive,
+        type=_seconds(*TIME_LIMIT_S),
         default=300.0,
         metavar="S",
-        help="end the run after this much backend time, in seconds (default: %(default)s)",
+        help="end the run after this much backend time, in seconds, up to "
+        f"{TIME_LIMIT_S[1]:g} (default: %(default)s)",
     )
 
 
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a number greater than 0, got {text!r}")
-    return value
+def _seconds(low: float, high: float) -> Callable[[str], float]:
+    """A flag's seconds: a finite number from `low` to `high`."""
+
+    def seconds(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(
+                f"expected a number of seconds from {low:g} to {high:g}, got {text!r}"
+            )
+        return value
+
+    return seconds
+
+
+def _whole(low: int, high: int) -> Callable[[str], int]:
+    """A flag's count or seed: a whole number from `low` to `high`."""
+
+    def whole(text: str) -> int:
+        shown = text if len(text) <= 30 else text[:27] + "..."
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {shown!r}") from None
+        if not low <= value <= high:
+            top = "2**63-1" if high == SEEDS[1] else str(high)
+            raise argparse.ArgumentTypeError(f"expected {low} to {top}, got {shown}")
+        return value
+
+    return whole
+
+
+def _address(text: str) -> str:
+    """--address, checked as the EV3 backend will read it."""
+    problem = address_problem(text)
+    if problem:
+        raise argparse.ArgumentTypeError(f"{problem}; got {text!r}")
+    return text
+
+
+def _overrides(assignments: Sequence[str]) -> dict[str, Any]:
+    """--set NAME=VALUE ...: each VALUE a YAML scalar, not null and not left empty (the
+    compiler checks its type against the ports it feeds)."""
+    from mazebot.compiler import parse_overrides
+
+    for text in assignments:
+        name, sep, raw = text.partition("=")
+        if not sep or not name.strip():
+            continue  # parse_overrides says what is expected
+        empty = not raw.strip()
+        if empty or parse_overrides([text])[name.strip()] is None:
+            raise MazebotError(
+                f"--set {text}: a parameter takes a number, string or boolean, got nothing "
+                f"({'an empty value' if empty else 'null'}), e.g. --set {name.strip()}=12"
+            )
+    return parse_overrides(assignments)
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
-    from mazebot.compiler import parse_overrides
     from mazebot.session import RunSettings
     from mazebot.shipped import find
 
@@ -347,7 +494,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
         seed=args.seed,
         preset=args.preset,
         address=args.address,
-        overrides=parse_overrides(args.set),
+        overrides=_overrides(args.set),
         tick_s=args.tick_s,
         time_limit_s=args.time_limit_s,
         trace=getattr(args, "trace", None),
@@ -357,13 +504,18 @@ def _settings(args: argparse.Namespace) -> RunSettings:
 def _run(args: argparse.Namespace) -> int:
     import tempfile
 
-    from mazebot.session import run
+    from mazebot.session import TraceFailed, run
 
     with tempfile.TemporaryDirectory() as scratch:
         if (args.plot or args.gif) and not args.trace:
             args.trace = str(Path(scratch) / "run.jsonl")  # the pictures are drawn from a trace
         settings = _settings(args)
-        outcome = run(settings)
+        problems: list[str] = []  # files the run was to write and could not: exit 3
+        try:
+            outcome = run(settings)
+        except TraceFailed as failed:
+            outcome = failed.outcome
+            problems += [str(problem) for problem in failed.problems]
         closed: BrokenPipeError | None = None
         try:
             if args.json:
@@ -372,17 +524,34 @@ def _run(args: argparse.Namespace) -> int:
                 _print_outcome(outcome, run_title(settings))
         except BrokenPipeError as error:  # `| head`: still draw the pictures asked for
             closed = error
-        if args.plot:
-            from mazebot.plot import plot_run
-
-            plot_run(args.trace, args.plot)
-        if args.gif:
-            from mazebot.animate import animate_run
-
-            animate_run(args.trace, args.gif)
+        trace_failed = bool(problems)
+        for picture, draw in ((args.plot, _draw_plot), (args.gif, _draw_gif)):
+            if not picture:
+                continue
+            if trace_failed:
+                problems.append(f"{picture}: not drawn: the trace {args.trace} is incomplete")
+                continue
+            try:
+                draw(args.trace, picture)
+            except MazebotError as error:
+                problems += [str(problem) for problem in error.problems]
+        for problem in problems:
+            print(f"mazebot: error: {problem}", file=sys.stderr, flush=True)
         if closed is not None:
             raise closed
-    return outcome.exit_code
+    return EXIT_FAULT if problems else outcome.exit_code
+
+
+def _draw_plot(trace: str, picture: str) -> None:
+    from mazebot.plot import plot_run
+
+    plot_run(trace, picture)
+
+
+def _draw_gif(trace: str, picture: str) -> None:
+    from mazebot.animate import animate_run
+
+    animate_run(trace, picture)
 
 
 def run_title(settings: RunSettings) -> str:
@@ -403,10 +572,20 @@ def _trials(args: argparse.Namespace) -> int:
     from mazebot.shipped import find
     from mazebot.trials import TrialsInterrupted, format_table, run_trials, summarise, to_json
 
+    mazes = [str(find(maze, "mazes")) for maze in dict.fromkeys(args.mazes)]
+    if args.n * len(mazes) > MAX_TRIALS:
+        raise MazebotError(
+            f"-n {args.n} on {len(mazes)} mazes is {args.n * len(mazes)} trials; "
+            f"at most {MAX_TRIALS} in all"
+        )
+    if args.seed + args.n - 1 > SEEDS[1]:
+        raise MazebotError(
+            f"--seed {args.seed} with -n {args.n}: the last trial's seed would be above 2**63-1"
+        )
     try:
         rows = run_trials(
             _settings(args),
-            [str(find(maze, "mazes")) for maze in args.mazes] or [None],
+            mazes or [None],
             args.n,
             seed=args.seed,
             jobs=args.jobs,
@@ -498,11 +677,11 @@ def _examples(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from mazebot.compiler import compile_tree, parse_overrides
+    from mazebot.compiler import compile_tree
     from mazebot.export import export
     from mazebot.shipped import find
 
-    tree = compile_tree(find(args.tree, "trees"), parse_overrides(args.set))
+    tree = compile_tree(find(args.tree, "trees"), _overrides(args.set))
     data = export(tree, args.format)
     if args.output:
         out = Path(args.output)

@@ -2,12 +2,20 @@
 
 Whatever ends a run (the tree's result, the backend's verdict, the time limit, Ctrl-C,
 SIGTERM, an error) the motors are stopped first, then the tree is halted.
+
+Ctrl-C and SIGTERM end the run at the next tick, through that normal shutdown. A node
+whose tick hangs cannot stop Ctrl-C: when the tick loop has not seen the signal within
+`GRACE_S` (plus a tick), or a second signal comes, KeyboardInterrupt is raised where the
+run is, the shutdown stops the motors and halts the tree, and the outcome is `interrupted`
+all the same. A signal that comes while the motors are being stopped waits until they are.
 """
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
+import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
@@ -22,6 +30,10 @@ from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
 from mazebot.robot import Robot, Verdict
 from mazebot.trace import STATUS_LETTERS, TraceWriter
+
+GRACE_S = 1.0
+"""How long after Ctrl-C or SIGTERM (beyond one tick) the tick loop has to notice it before
+the runner cuts the tick in progress short."""
 
 
 class Runner:
@@ -38,6 +50,10 @@ class Runner:
         trace: TraceWriter | None = None,
         header: dict[str, Any] | None = None,
     ) -> None:
+        if not (math.isfinite(tick_s) and tick_s > 0):
+            raise ValueError(f"tick_s must be a finite number greater than 0, got {tick_s!r}")
+        if not time_limit_s > 0:  # inf is no limit
+            raise ValueError(f"time_limit_s must be greater than 0, got {time_limit_s!r}")
         self.tree = tree
         self.robot = robot
         self.tick_s = tick_s
@@ -47,55 +63,95 @@ class Runner:
         self.blackboard = RunBlackboard(tree.keys, tree.source.blackboard)
         self.ctx = RunContext(robot, kinematics, self.blackboard)
         self.nodes = list(tree.root.iterate())
-        self.interrupted = ""
+        self._reset()
+
+    def _reset(self) -> None:
+        """The state of one run."""
+        self.interrupted = ""  # "stopped by SIGINT" once a signal came
+        self._signals_seen = 0
+        self._stopping = False  # the motors are being stopped: a signal waits
+        self._timer_armed = False
+        self._previous_alarm: tuple[Any, tuple[float, float]] | None = None
+        self._cut_short = False  # a KeyboardInterrupt raised by this runner is on its way
+        self._start = 0.0
+        self._ticks = 0
+        self._distance = 0.0
 
     def run(self) -> Outcome:
         """Tick until something ends the run; the outcome says what."""
-        try:
-            with self._signals():
-                py_trees.trees.setup(self.tree.root, ctx=self.ctx)
-                self._write_header()
-                outcome = self._loop()
-        finally:
-            self._shutdown()
+        self._reset()
+        with self._signals():
+            outcome: Outcome | None = None
+            try:
+                try:
+                    py_trees.trees.setup(self.tree.root, ctx=self.ctx)
+                    self._write_header()
+                    outcome = self._loop()
+                except KeyboardInterrupt as interrupt:
+                    if not self._cut_short:
+                        raise  # not this runner's: a caller's Ctrl-C handler, say
+                    outcome = self._cut_short_outcome(interrupt)
+            finally:
+                self._disarm()
+                try:
+                    self._shutdown()
+                except KeyboardInterrupt:  # a hanging halt cut short, the motors stopped
+                    if outcome is None or not self._cut_short:
+                        raise
+        assert outcome is not None  # else the run raised
         if self.trace:
             self.trace.write({"outcome": outcome.as_dict()})
         return outcome
 
     def _loop(self) -> Outcome:
         robot, ctx, tick = self.robot, self.ctx, self.tree.root.tick_once
-        start = robot.now()
+        self._start = start = robot.now()
         deadline = start
-        ticks = 0
-        distance = 0.0
         last_travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
         while True:
             ctx.new_tick()
             tick()
-            ticks += 1
+            self._ticks += 1
             travel = ctx.kinematics.travelled_cm(*robot.wheel_positions())
-            distance += abs(travel - last_travel)
+            self._distance += abs(travel - last_travel)
             last_travel = travel
             if self.trace:
                 self._write_tick()
             elapsed = robot.now() - start
             ending = self._ending(elapsed)
             if ending is not None:
+                self._disarm()  # the loop has seen the signal, if one came
                 verdict, judged_by = ending
-                failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
-                return Outcome(
-                    verdict.outcome,
-                    verdict.reason,
-                    elapsed,
-                    ticks,
-                    ctx.stats.turns,
-                    distance,
-                    judged_by,
-                    failed_at,
-                    verdict.details,
-                )
+                return self._outcome(verdict, judged_by, elapsed)
             deadline += self.tick_s
             robot.advance(deadline)
+
+    def _outcome(self, verdict: Verdict, judged_by: str, elapsed: float) -> Outcome:
+        failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
+        return Outcome(
+            verdict.outcome,
+            verdict.reason,
+            elapsed,
+            self._ticks,
+            self.ctx.stats.turns,
+            self._distance,
+            judged_by,
+            failed_at,
+            verdict.details,
+        )
+
+    def _cut_short_outcome(self, interrupt: KeyboardInterrupt) -> Outcome:
+        """`interrupted`, when the signal had to be raised into the run: where it was."""
+        node = _innermost_node(interrupt)
+        where = node and (self.tree.paths.get(id(node)) or node.name)
+        reason = f"{self.interrupted}; the tick in progress did not return, cut short" + (
+            f" in {where}" if where else ""
+        )
+        try:
+            elapsed = self.robot.now() - self._start if self._ticks else 0.0
+        except Exception:  # the robot's clock is not worth a second error here
+            elapsed = 0.0
+        return self._outcome(Verdict("interrupted", reason), "runner", elapsed)
 
     def _ending(self, elapsed: float) -> tuple[Verdict, str] | None:
         """How the run ended and who judged it (referee, tree or runner), or None."""
@@ -120,11 +176,41 @@ class Runner:
         return None
 
     def _shutdown(self) -> None:
-        with suppress(Exception):  # a lost connection must not hide the first error
+        self._stopping = True  # Ctrl-C now must not cut the stop itself short
+        stopped: Exception | None = None
+        try:
             self.robot.stop()
-        with suppress(Exception):
-            self.tree.root.stop(Status.INVALID)
-        self.blackboard.close()
+        except Exception as exc:  # a lost connection must not hide the first error
+            stopped = exc
+        finally:
+            self._stopping = False
+        if self.interrupted:
+            self._arm()  # a halt that hangs after Ctrl-C is cut short too
+        try:
+            with suppress(Exception):
+                self.tree.root.stop(Status.INVALID)
+        finally:
+            self._disarm()
+            self.blackboard.close()
+            if self.trace:
+                self._write_stop(stopped)
+
+    def _write_stop(self, failed: Exception | None) -> None:
+        """The runner's last stop, after the last tick: a trace shows the motors stopped."""
+        assert self.trace is not None
+        record: dict[str, Any] = {}
+        with suppress(Exception):  # a lost link has no clock to read
+            record["t"] = self.robot.now()
+        if failed is not None:
+            record["failed"] = f"{type(failed).__name__}: {failed}"
+        else:
+            record["command"] = [0.0, 0.0]
+            with suppress(Exception):
+                record["wheels"] = list(self.robot.wheel_positions())
+                pose = self.robot.pose()
+                if pose is not None:
+                    record["pose"] = list(pose)
+        self.trace.write({"stop": record})
 
     def _write_header(self) -> None:
         if self.trace:
@@ -152,17 +238,64 @@ class Runner:
 
     @contextmanager
     def _signals(self) -> Iterator[None]:
-        """Ctrl-C and SIGTERM end the run at the next tick, through the normal shutdown."""
+        """Ctrl-C and SIGTERM end the run at the next tick, through the normal shutdown;
+        the caller's handlers (and alarm) are back when the run is over."""
         if threading.current_thread() is not threading.main_thread():
             yield
             return
-
-        def interrupt(signum: int, _frame: Any) -> None:
-            self.interrupted = f"stopped by {signal.Signals(signum).name}"
-
-        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+        previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             yield
         finally:
+            self._disarm()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
+            if self._previous_alarm is not None:
+                handler, (delay, interval) = self._previous_alarm
+                signal.signal(signal.SIGALRM, handler)
+                if delay > 0:
+                    signal.setitimer(signal.ITIMER_REAL, delay, interval)
+
+    def _on_signal(self, signum: int, _frame: Any) -> None:
+        self._signals_seen += 1
+        if not self.interrupted:
+            self.interrupted = f"stopped by {signal.Signals(signum).name}"
+        if self._stopping:
+            return  # the motors first; the shutdown goes on from here
+        if self._signals_seen > 1:  # the second Ctrl-C: now, whatever the tick is doing
+            self._raise()
+        self._arm()
+
+    def _arm(self) -> None:
+        """Raise into the run if the tick loop has not noticed the signal in time."""
+        if self._timer_armed or not hasattr(signal, "setitimer"):
+            return  # no alarms on this system: the second Ctrl-C still gets through
+        if self._previous_alarm is None:
+            handler = signal.signal(signal.SIGALRM, self._on_alarm)
+            self._previous_alarm = (handler, signal.getitimer(signal.ITIMER_REAL))
+        self._timer_armed = True
+        signal.setitimer(signal.ITIMER_REAL, GRACE_S + self.tick_s)
+
+    def _disarm(self) -> None:
+        if self._timer_armed:
+            self._timer_armed = False
+            signal.setitimer(signal.ITIMER_REAL, 0)
+
+    def _on_alarm(self, _signum: int, _frame: Any) -> None:
+        if self._timer_armed and not self._stopping:
+            self._timer_armed = False
+            self._raise()
+
+    def _raise(self) -> None:
+        self._cut_short = True
+        raise KeyboardInterrupt(self.interrupted)
+
+
+def _innermost_node(exc: BaseException) -> py_trees.behaviour.Behaviour | None:
+    """The innermost tree node that was running where `exc` was raised."""
+    found = None
+    for frame, _line in traceback.walk_tb(exc.__traceback__):
+        node = frame.f_locals.get("self")
+        if isinstance(node, py_trees.behaviour.Behaviour):
+            found = node
+    return found

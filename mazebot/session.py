@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mazebot.compiler import compile_tree
+from mazebot.errors import MazebotError, Problem, RunFault
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
 from mazebot.profile import load_profile
@@ -34,20 +35,29 @@ class RunSettings:
     trace: str | None = None
 
 
+class TraceFailed(RunFault):
+    """The run ended, but its trace could not be written in full (a full disk): `outcome`
+    says how the run ended, the problem names the file and the error."""
+
+    def __init__(self, problem: str, outcome: Outcome) -> None:
+        super().__init__(problem)
+        self.outcome = outcome
+
+
 def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
     """Check every input, then run the tree on the backend and return the outcome.
 
-    Bad input raises MazebotError before anything moves.
+    Bad input raises MazebotError before anything moves. A trace that could not be written
+    in full does not end the run; TraceFailed then carries the outcome.
     """
     registry = registry or default_registry()
     profile = load_profile(settings.robot)
+    profile.with_preset(settings.preset)  # an unknown preset is bad input on every backend
     tree = compile_tree(settings.tree, settings.overrides, profile.sensor_names, registry)
     factory = registry.backend(settings.backend)
     options = BackendOptions(
         profile, settings.maze, settings.scenario, settings.seed, settings.preset, settings.address
     )
-    trace = TraceWriter(settings.trace) if settings.trace else None
-    robot = factory(options)
     header = {
         "tree": settings.tree,
         "backend": settings.backend,
@@ -56,18 +66,31 @@ def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
         "seed": settings.seed,
         "params": tree.params,
     }
+    trace = TraceWriter(settings.trace) if settings.trace else None
     try:
-        runner = Runner(
-            tree,
-            robot,
-            Kinematics.of(profile),
-            tick_s=settings.tick_s,
-            time_limit_s=settings.time_limit_s,
-            trace=trace,
-            header=header,
-        )
-        return runner.run()
+        robot = factory(options)
+        try:
+            runner = Runner(
+                tree,
+                robot,
+                Kinematics.of(profile),
+                tick_s=settings.tick_s,
+                time_limit_s=settings.time_limit_s,
+                trace=trace,
+                header=header,
+            )
+            outcome = runner.run()
+        finally:
+            robot.close()
+    except MazebotError as error:
+        if trace:  # the run's own error first, then the trace's
+            trace.close()
+            if trace.error:
+                error.problems.append(Problem(None, trace.error))
+        raise
     finally:
-        robot.close()
         if trace:
             trace.close()
+    if trace and trace.error:
+        raise TraceFailed(trace.error, outcome)
+    return outcome

@@ -57,8 +57,8 @@ def test_set_overrides_a_parameter_of_the_tree(capsys) -> None:
         (["run", HILL_CLIMB, "--backend", "mock", "--set", "stop_cm=near"], "port 'below_cm'"),
         (["run", "no/such/tree.yaml", "--backend", "mock"], "no such tree file"),
         (["run", HILL_CLIMB, "--robot", "no/such/robot.yaml"], "no such robot profile"),
-        (["run", HILL_CLIMB, "--tick-s", "-1"], "expected a number greater than 0"),
-        (["run", HILL_CLIMB, "--seed", "x"], "invalid int value"),
+        (["run", HILL_CLIMB, "--tick-s", "-1"], "expected a number of seconds from 0.001 to 1"),
+        (["run", HILL_CLIMB, "--seed", "x"], "argument --seed: expected a whole number, got 'x'"),
         (["validate", "{tmp}/other.yaml"], "not a tree, maze, robot or scenario file"),
     ],
 )

@@ -3,6 +3,7 @@ traces, and the outcome."""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import signal
@@ -13,7 +14,9 @@ from mazebot.backends.mock import MockRobot
 from py_trees.common import Status
 
 from mazebot.errors import MazebotError
-from mazebot.trace import read_trace
+from mazebot.kinematics import Kinematics
+from mazebot.runner import Runner
+from mazebot.trace import TraceWriter, load_trace, read_trace
 
 ROOT = Path(__file__).resolve().parent.parent
 HILL_CLIMB = ROOT / "trees" / "hill_climb.yaml"
@@ -154,6 +157,99 @@ def test_the_trace_has_a_header_a_line_a_tick_and_the_outcome(
     assert all(t["status"][drive] == "R" for t in ticks)
     assert last["command"][0] == last["command"][1] > 0
     assert last["active"] == "DriveUntil"
+
+
+def test_the_trace_ends_with_the_runners_stop_then_the_outcome(
+    make_tree, make_mock, run_tree, tmp_path
+) -> None:
+    """The last tick still drives (the time limit came first); the stop record after it
+    shows the motors stopped, where the wheels were, and the time."""
+    robot = make_mock(CORRIDOR)
+    run_tree(make_tree(HILL_CLIMB), robot, trace=True, time_limit_s=1.0)
+    lines = (tmp_path / "trace.jsonl").read_text().splitlines()
+    assert [next(iter(json.loads(line))) for line in lines[-2:]] == ["stop", "outcome"]
+    trace = load_trace(tmp_path / "trace.jsonl")
+    assert trace.ticks[-1]["command"][0] > 0
+    assert trace.stop is not None
+    assert trace.stop["command"] == [0, 0]
+    assert trace.stop["t"] == pytest.approx(1.0)
+    assert trace.stop["wheels"] == pytest.approx(list(robot.wheel_positions()), abs=1e-3)
+    assert trace.stop["wheels"] == pytest.approx(trace.ticks[-1]["wheels"], abs=1e-3)  # stayed
+    last = robot.commands[-1]
+    assert (last.left_deg_s, last.right_deg_s) == (0.0, 0.0)  # the stop the record tells of
+    assert read_trace(tmp_path / "trace.jsonl")[1] == trace.ticks  # ticks only, as before
+
+
+def test_a_run_cut_short_by_an_error_still_traces_the_stop(
+    make_tree, recording, run_tree, tmp_path
+) -> None:
+    def lose_connection(robot: MockRobot, until_s: float) -> None:
+        if robot.now() >= 1.0:
+            raise EOFError("connection to the brick lost")
+
+    with pytest.raises(EOFError):
+        run_tree(make_tree(HILL_CLIMB), recording(advance=lose_connection), trace=True)
+    trace = load_trace(tmp_path / "trace.jsonl")
+    assert trace.stop is not None and trace.stop["command"] == [0, 0]
+    assert trace.outcome is None  # no outcome: the run has none
+
+
+def test_a_stop_that_fails_is_in_the_trace(make_tree, recording, run_tree, tmp_path) -> None:
+    robot = recording()
+
+    def stop_fails() -> None:
+        raise EOFError("connection to the brick lost")
+
+    robot.stop = stop_fails  # type: ignore[method-assign]
+    outcome = run_tree(make_tree(HILL_CLIMB), robot, trace=True, time_limit_s=0.5)
+    assert outcome.outcome == "timeout"
+    stop = load_trace(tmp_path / "trace.jsonl").stop
+    assert stop is not None and "command" not in stop  # no claim that the motors stopped
+    assert stop["failed"] == "EOFError: connection to the brick lost"
+
+
+def test_a_trace_that_cannot_be_written_does_not_end_the_run(
+    make_tree, recording, run_tree, tmp_path, monkeypatch
+) -> None:
+    """A full disk: the writer keeps the first error and writes no more."""
+    writes: list[str] = []
+
+    class FullDisk:
+        def write(self, text: str) -> int:
+            writes.append(text)
+            if len(writes) > 3:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return len(text)
+
+        def close(self) -> None:
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    writer = TraceWriter(tmp_path / "full.jsonl")
+    writer.file.close()
+    writer.file = FullDisk()  # type: ignore[assignment]
+    robot = recording()
+    tree = make_tree(HILL_CLIMB)
+    robot.tree_nodes = list(tree.root.iterate())
+    runner = Runner(tree, robot, Kinematics.of(robot.profile), time_limit_s=1.0, trace=writer)
+    outcome = runner.run()
+    writer.close()
+    assert outcome.outcome == "timeout" and outcome.ticks == 21  # the run went on to its end
+    assert len(writes) == 4  # nothing more after the failed write
+    assert (
+        writer.error
+        == f"{tmp_path / 'full.jsonl'}: cannot write the trace: No space left on device"
+    )
+    assert motors_stopped_first(robot)
+
+
+def test_the_runner_refuses_a_tick_that_would_hang_it(make_tree, make_mock) -> None:
+    robot = make_mock(CORRIDOR)
+    tree = make_tree(HILL_CLIMB)
+    for tick_s in (0.0, -1.0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="tick_s must be a finite number greater than 0"):
+            Runner(tree, robot, Kinematics.of(robot.profile), tick_s=tick_s)
+    with pytest.raises(ValueError, match="time_limit_s must be greater than 0"):
+        Runner(tree, robot, Kinematics.of(robot.profile), time_limit_s=float("nan"))
 
 
 def test_the_same_run_writes_the_same_trace(make_tree, make_mock, run_tree, tmp_path) -> None:
