@@ -50,6 +50,8 @@ SEEDS = (0, 2**63 - 1)
 MAX_TRIALS = 100_000
 """trials -n, and the trials of all the mazes together."""
 MAX_JOBS = 256
+TRIAL_TIMEOUT_S = (1.0, 24 * 3600.0)
+"""trials --trial-timeout-s, wall-clock seconds: a trial takes a second to start."""
 
 EPILOG = """\
 exit status:
@@ -238,8 +240,14 @@ def _parser() -> argparse.ArgumentParser:
         type=_whole(0, MAX_JOBS),
         default=1,
         metavar="N",
-        help=f"worker processes, up to {MAX_JOBS}; 0: one per CPU "
-        "(default: %(default)s, in this process)",
+        help=f"worker processes, up to {MAX_JOBS}; 0: one per CPU (default: %(default)s)",
+    )
+    trials.add_argument(
+        "--trial-timeout-s",
+        type=_seconds(*TRIAL_TIMEOUT_S),
+        metavar="S",
+        help="wall-clock seconds a trial may take; one that takes longer is killed and listed "
+        "as hung, with the command that reproduces it (default: twice --time-limit-s plus 60)",
     )
     trials.add_argument(
         "--max-rows",
@@ -590,8 +598,9 @@ def _trials(args: argparse.Namespace) -> int:
             seed=args.seed,
             jobs=args.jobs,
             progress=not args.no_progress,
+            trial_timeout_s=args.trial_timeout_s,
         )
-        code = 1 if any(row.outcome == "error" for row in rows) else 0
+        code = 1 if any(row.faulted for row in rows) else 0
     except TrialsInterrupted as stop:
         rows, code = stop.rows, 130
     summaries = summarise(rows)

@@ -2,23 +2,39 @@
 
 Trial i (from 1) of a maze runs with seed `seed + i - 1`, so trial 1 is `mazebot run --seed
 SEED` and any row can be replayed alone with its seed. The inputs are checked once, in this
-process, before any trial starts; a trial that crashes becomes a row with outcome `error`.
+process, before any trial starts.
+
+Every trial runs in a worker process (one with --jobs 1), each worker one trial at a time,
+with a wall-clock limit. Whatever a trial does, the batch goes on and one row says what
+went wrong, with the `mazebot run` command that reproduces it: `error` when the trial
+raised, `hung` when it gave no result within the limit (its worker is killed),
+`crashed` when its worker died; a new worker takes the place of a dead one. Ctrl-C and
+SIGTERM end the batch with the rows that finished: the workers end their runs at the next
+tick (the motors stopped first), and those that do not within STOP_GRACE_S are killed. The
+robot of a trial whose worker was killed is stopped through a backend built anew, since a
+real robot keeps its last command.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import multiprocessing
 import os
+import shlex
 import signal
 import threading
+import time
 import traceback
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import asdict, dataclass, replace
+from multiprocessing.connection import Connection, wait
+from multiprocessing.context import SpawnContext, SpawnProcess
 from typing import Any
+
+import yaml
 
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
@@ -31,8 +47,24 @@ from mazebot.session import RunSettings, run
 from mazebot.stats import Spread, wilson_interval
 
 ESCAPED = "escaped"
-ERROR = "error"  # the outcome of a trial that crashed
 INTERRUPTED = "interrupted"
+ERROR = "error"  # the trial raised an exception
+HUNG = "hung"  # no result within the wall-clock limit: its worker was killed
+CRASHED = "crashed"  # its worker process died
+FAULTS = (ERROR, HUNG, CRASHED)
+"""The outcomes of trials that gave no result: the batch is not all it should be."""
+
+STOP_GRACE_S = 0.5
+"""After Ctrl-C or SIGTERM, how long the workers have to end their runs before they are
+killed (a run ends at its next tick)."""
+
+
+def default_trial_timeout_s(time_limit_s: float) -> float:
+    """The wall-clock limit of a trial: twice the run's time limit, plus a minute to start.
+
+    A run's time limit counts backend time: the simulator's runs much faster than the wall
+    clock, the EV3's as fast, so only a trial that hangs comes near this."""
+    return 2 * time_limit_s + 60
 
 
 @dataclass(frozen=True)
@@ -42,16 +74,22 @@ class TrialRow:
     maze: str
     trial: int
     seed: int
-    outcome: str  # an Outcome name (escaped, failed, collision, ...), or "error"
+    outcome: str  # an Outcome name (escaped, failed, collision, ...), or error, hung, crashed
     reason: str
     time_s: float
     turns: int
     distance_cm: float
     failed_at_turn: int | None = None  # the turn the robot was working on when it failed
+    reproduce: str | None = None  # for error, hung and crashed: the `mazebot run` command
 
     @property
     def escaped(self) -> bool:
         return self.outcome == ESCAPED
+
+    @property
+    def faulted(self) -> bool:
+        """Whether the trial gave no result (error, hung, crashed)."""
+        return self.outcome in FAULTS
 
 
 @dataclass(frozen=True)
@@ -104,8 +142,44 @@ class _Trial:
             turn,
         )
 
+    def fault(self, outcome: str, message: str) -> TrialRow:
+        """A row without a result: `error`, `hung` or `crashed`, and how to reproduce it."""
+        settings = self.settings
+        command = replay_command(settings)
+        return TrialRow(
+            self.maze, self.trial, settings.seed, outcome, message, 0.0, 0, 0.0, None, command
+        )
+
     def error(self, message: str) -> TrialRow:
-        return TrialRow(self.maze, self.trial, self.settings.seed, ERROR, message, 0.0, 0, 0.0)
+        return self.fault(ERROR, message)
+
+
+def replay_command(settings: RunSettings) -> str:
+    """The `mazebot run` command line that runs `settings` again (its trace aside)."""
+    defaults = RunSettings(tree=settings.tree)
+    args = ["mazebot", "run", settings.tree, "--seed", str(settings.seed)]
+    for flag, name in (
+        ("--backend", "backend"),
+        ("--maze", "maze"),
+        ("--robot", "robot"),
+        ("--scenario", "scenario"),
+        ("--preset", "preset"),
+        ("--address", "address"),
+        ("--tick-s", "tick_s"),
+        ("--time-limit-s", "time_limit_s"),
+    ):
+        value = getattr(settings, name)
+        if value is not None and value != getattr(defaults, name):
+            args += [flag, str(value)]
+    for name, value in settings.overrides.items():
+        args += ["--set", f"{name}={_yaml_scalar(value)}"]
+    return shlex.join(args)
+
+
+def _yaml_scalar(value: Any) -> str:
+    """A --set value as YAML text that reads back as the same value: '12' quoted, 1.0e+20."""
+    text: str = yaml.safe_dump(value, default_flow_style=True, width=1_000_000)
+    return text.removesuffix("\n").removesuffix("\n...")
 
 
 def run_trials(
@@ -116,15 +190,18 @@ def run_trials(
     jobs: int = 1,
     progress: bool = True,
     on_row: Callable[[TrialRow], None] | None = None,
+    trial_timeout_s: float | None = None,
 ) -> list[TrialRow]:
     """Run `n` trials on each maze (None: the backend's default) and return the rows, ordered
     by maze (as given) and trial.
 
-    `jobs` worker processes run them (1: in this process; 0: one per CPU). A progress bar
-    shows on stderr when `progress` is set and stderr is a terminal; `on_row` is called in
-    this process with each row as it finishes, in the order they finish. Bad input raises
-    MazebotError before any trial; Ctrl-C raises TrialsInterrupted with the finished rows.
-    `base.seed` and `base.trace` are not used: each trial has its own seed and no trace.
+    `jobs` worker processes run them (0: one per CPU). A progress bar shows on stderr when
+    `progress` is set and stderr is a terminal; `on_row` is called in this process with each
+    row as it finishes, in the order they finish. A trial that takes longer than
+    `trial_timeout_s` of wall-clock time (None: `default_trial_timeout_s` of the run's time
+    limit) is `hung`. Bad input raises MazebotError before any trial; Ctrl-C and SIGTERM
+    raise TrialsInterrupted with the finished rows. `base.seed` and `base.trace` are not
+    used: each trial has its own seed and no trace.
     """
     if n < 1:
         raise MazebotError(f"the number of trials must be at least 1, got {n}")
@@ -133,17 +210,26 @@ def run_trials(
         raise MazebotError(f"the number of jobs must be 0 (one per CPU) or more, got {jobs}")
     if jobs > 1 and base.backend == "ev3":
         raise MazebotError("trials on one EV3 cannot run in parallel; use --jobs 1")
+    if trial_timeout_s is None:
+        trial_timeout_s = default_trial_timeout_s(base.time_limit_s)
+    if not trial_timeout_s > 0:
+        raise MazebotError(f"the trial timeout must be more than 0 s, got {trial_timeout_s}")
     mazes = list(dict.fromkeys(mazes)) or [base.maze]
-    check(base, mazes)
-    trials = [
-        _Trial(replace(base, maze=maze, seed=seed + i, trace=None), _label(base, maze), i + 1)
-        for maze in mazes
-        for i in range(n)
-    ]
-    with _terminate_as_interrupt(), _progress_bar(len(trials), progress, on_row) as advance:
-        if jobs == 1:
-            return _in_process(trials, advance)
-        return _in_workers(trials, min(jobs, len(trials)), advance)
+    # spawn: fresh interpreters, the same on every OS, and no fork of a process with threads
+    context = multiprocessing.get_context("spawn")
+    jobs = min(jobs, n * len(mazes))
+    idle = [_Worker(context, trial_timeout_s) for _ in range(jobs)]  # they start up meanwhile
+    try:
+        check(base, mazes)
+        trials = [
+            _Trial(replace(base, maze=maze, seed=seed + i, trace=None), _label(base, maze), i + 1)
+            for maze in mazes
+            for i in range(n)
+        ]
+        with _terminate_as_interrupt(), _progress_bar(len(trials), progress, on_row) as advance:
+            return _run_pool(trials, idle, advance)
+    finally:
+        _stop_workers(idle)  # after bad input; _run_pool has stopped those it had
 
 
 def check(base: RunSettings, mazes: Sequence[str | None]) -> None:
@@ -166,7 +252,7 @@ def _label(base: RunSettings, maze: str | None) -> str:
 
 
 def _run_trial(trial: _Trial) -> TrialRow:
-    """One trial, in a worker or in this process; a crash becomes an `error` row."""
+    """One trial, in a worker; an exception becomes an `error` row."""
     try:
         return trial.row(run(trial.settings))
     except Exception as exc:  # one crash must not end the other trials
@@ -180,69 +266,207 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}{where}"
 
 
-def _in_process(trials: list[_Trial], advance: Callable[[TrialRow], None]) -> list[TrialRow]:
-    rows: list[TrialRow] = []
+# -- the worker processes
+
+_READY = "ready"
+"""What a worker sends once it has started up: its first trial's time starts then."""
+
+
+def _work(conn: Connection) -> None:
+    """A worker process: run each trial that comes through `conn`, send its row back, and
+    end when the parent closes its end."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the runner's, during a run
+    with suppress(Exception):  # discover the nodes while the parent checks the inputs
+        default_registry()  # (a failure shows in the first trial's row)
     try:
-        for trial in trials:
-            row = _run_trial(trial)
-            if row.outcome == INTERRUPTED:  # the runner caught Ctrl-C or SIGTERM
-                raise KeyboardInterrupt
-            rows.append(row)
-            advance(row)
-    except KeyboardInterrupt:
-        raise TrialsInterrupted(rows) from None
-    return rows
+        conn.send(_READY)
+        while True:
+            trial = conn.recv()
+            conn.send(_run_trial(trial))
+    except (EOFError, OSError, KeyboardInterrupt):  # the parent is done, or gone
+        pass
 
 
-def _in_workers(
-    trials: list[_Trial], jobs: int, advance: Callable[[TrialRow], None]
-) -> list[TrialRow]:
-    rows: dict[int, TrialRow] = {}
-    # spawn: fresh interpreters, the same on every OS, and no fork of a process with threads
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_ignore_sigint) as pool:
+class _Worker:
+    """A worker process, its pipe, and the trial it runs: one at a time, within a deadline."""
+
+    def __init__(self, context: SpawnContext, timeout_s: float) -> None:
+        self.context = context
+        self.conn, theirs = context.Pipe()
+        self.process: SpawnProcess = context.Process(target=_work, args=(theirs,), daemon=True)
+        self.timeout_s = timeout_s
+        self.index = -1  # of the trial it runs, in the batch
+        self.trial: _Trial | None = None
+        self.deadline = math.inf
+        with _ctrl_c_ignored():
+            self.process.start()
+        theirs.close()
+
+    def give(self, index: int, trial: _Trial) -> None:
+        """Start the trial (a worker that is still starting up starts it when it is ready,
+        and its time with it); a worker that has died meanwhile shows in `result`."""
+        self.index, self.trial = index, trial
+        self.deadline = time.monotonic() + self.timeout_s
+        with suppress(OSError):
+            self.conn.send(trial)
+
+    def result(self, now: float) -> TrialRow | None:
+        """Its trial's row once it has one (the worker's, or `crashed` or `hung`), which
+        leaves it idle."""
+        trial = self.trial
+        assert trial is not None, "an idle worker has no result"
+        row = self._row(trial, now)
+        if row is not None:
+            self.trial = None
+        return row
+
+    def _row(self, trial: _Trial, now: float) -> TrialRow | None:
+        if self.conn.poll():
+            with suppress(EOFError, OSError):  # else it died: the pipe closed
+                row: TrialRow | str = self.conn.recv()
+                if not isinstance(row, str):
+                    return row
+                self.deadline = now + self.timeout_s  # _READY: started up, the trial starts
+                return None
+        elif self.process.is_alive():
+            if now < self.deadline:
+                return None
+            self.kill()
+            return trial.fault(
+                HUNG,
+                f"no result within {self.timeout_s:g} s of wall-clock time (--trial-timeout-s), "
+                f"so its worker was killed: a node's tick may hang{_stop_robot(trial)}",
+            )
+        self.process.join()
+        how = _exit_status(self.process.exitcode)
+        return trial.fault(
+            CRASHED, f"the worker process died ({how}) during the trial{_stop_robot(trial)}"
+        )
+
+    def kill(self) -> None:
+        self.process.kill()
+        self.process.join()
+
+
+def _exit_status(code: int | None) -> str:
+    if code is not None and code < 0:
+        return f"killed by {signal.Signals(-code).name}"
+    return f"exit status {code}"
+
+
+def _stop_robot(trial: _Trial) -> str:
+    """Stop the robot of a trial whose worker died or was killed, through a backend built
+    anew: '' or why that failed, as the end of the row's reason."""
+    settings = trial.settings
+    try:
+        profile = load_profile(settings.robot)
+        options = BackendOptions(
+            profile,
+            settings.maze,
+            settings.scenario,
+            settings.seed,
+            settings.preset,
+            settings.address,
+        )
+        robot = default_registry().backend(settings.backend)(options)
         try:
-            with _ctrl_c_ignored():  # the first `jobs` submits spawn the workers
-                futures = {pool.submit(_run_trial, trials[i]): i for i in range(jobs)}
-            futures |= {pool.submit(_run_trial, trials[i]): i for i in range(jobs, len(trials))}
-            for future in as_completed(futures):
-                i = futures[future]
-                row = _result(future, trials[i])
+            robot.stop()
+        finally:
+            robot.close()
+    except Exception as exc:
+        return f"; the robot could not be stopped: {_describe(exc)}"
+    return ""
+
+
+def _run_pool(
+    trials: list[_Trial], idle: list[_Worker], advance: Callable[[TrialRow], None]
+) -> list[TrialRow]:
+    """Run the trials in the `idle` workers, each given its next trial when it has finished
+    one; a dead or killed worker is replaced by a new one."""
+    jobs, context, timeout_s = len(idle), idle[0].context, idle[0].timeout_s
+    pending = deque(range(len(trials)))
+    rows: dict[int, TrialRow] = {}
+    busy: list[_Worker] = []
+    try:
+        while pending or busy:
+            while pending and len(busy) < jobs:
+                worker = idle.pop() if idle else _Worker(context, timeout_s)
+                worker.give(index := pending.popleft(), trials[index])
+                busy.append(worker)
+            _wait_for_any(busy)
+            now = time.monotonic()
+            for worker in list(busy):
+                row = worker.result(now)
+                if row is None:
+                    continue
                 if row.outcome == INTERRUPTED:  # a worker's runner caught a signal
                     raise KeyboardInterrupt
-                rows[i] = row
+                rows[worker.index] = row
                 advance(row)
-        except KeyboardInterrupt:
-            raise TrialsInterrupted([rows[i] for i in sorted(rows)]) from None
-        finally:  # drop the trials not started; after Ctrl-C the running ones end at a tick
-            pool.shutdown(wait=True, cancel_futures=True)
+                busy.remove(worker)
+                if worker.process.is_alive():
+                    idle.append(worker)
+    except KeyboardInterrupt:
+        raise TrialsInterrupted([rows[i] for i in sorted(rows)]) from None
+    finally:
+        with _signals_ignored():  # a second Ctrl-C must not leave workers behind
+            _stop_workers(busy + idle)
     return [rows[i] for i in range(len(trials))]
 
 
-def _result(future: Future[TrialRow], trial: _Trial) -> TrialRow:
-    """The worker's row, or an `error` row when the worker itself died."""
-    exc = future.exception()
-    return trial.error(f"worker process failed: {_describe(exc)}") if exc else future.result()
+def _wait_for_any(workers: list[_Worker]) -> None:
+    """Until a worker sends a row or dies, or the first deadline passes."""
+    timeout = max(0.0, min(w.deadline for w in workers) - time.monotonic())
+    wait([w.conn for w in workers] + [w.process.sentinel for w in workers], timeout)
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the runner (which ends its run cleanly) and to the parent."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _stop_workers(workers: list[_Worker]) -> None:
+    """Stop them all: SIGTERM (an idle worker ends; the runner of a busy one stops the
+    robot and ends the run at its next tick), then, after STOP_GRACE_S, kill those still
+    running and stop their robots anew."""
+    for worker in workers:
+        worker.conn.close()  # a busy worker's row is not wanted now
+        worker.process.terminate()
+    deadline = time.monotonic() + STOP_GRACE_S
+    running = [w for w in workers if w.process.is_alive()]
+    while running and (left := deadline - time.monotonic()) > 0:
+        wait([w.process.sentinel for w in running], left)
+        running = [w for w in running if w.process.is_alive()]
+    for worker in running:
+        worker.kill()
+        if worker.trial is not None:
+            _stop_robot(worker.trial)
+    for worker in workers:
+        worker.process.join()
 
 
 @contextmanager
 def _ctrl_c_ignored() -> Iterator[None]:
     """Ignore Ctrl-C for a moment. A worker spawned meanwhile starts with it ignored (exec
     keeps an ignored signal), so Ctrl-C while it still imports cannot kill it with a
-    traceback before `_ignore_sigint` runs."""
+    traceback before `_work` runs."""
+    with _ignored(signal.SIGINT):
+        yield
+
+
+@contextmanager
+def _signals_ignored() -> Iterator[None]:
+    """Ignore Ctrl-C and SIGTERM for a moment (while the workers are stopped)."""
+    with _ignored(signal.SIGINT, signal.SIGTERM):
+        yield
+
+
+@contextmanager
+def _ignored(*signals: signal.Signals) -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in signals}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 @contextmanager
@@ -367,9 +591,12 @@ def _time(row: TrialRow) -> str:
 
 
 def _remarks(row: TrialRow) -> str:
-    """'-' for an escape, else the reason, led by the turn it failed at: 'failed at 2nd turn: ...'."""
+    """'-' for an escape, else the reason, led by the turn it failed at: 'failed at 2nd turn: ...'
+    (a trial without a result: the reason and the command that reproduces it)."""
     if row.escaped:
         return "-"
+    if row.reproduce is not None:
+        return f"{row.reason}; reproduce: {row.reproduce}"
     if row.failed_at_turn is None or f"{ordinal(row.failed_at_turn)} turn" in row.reason:
         return row.reason
     return f"failed at {ordinal(row.failed_at_turn)} turn: {row.reason}"

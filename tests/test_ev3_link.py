@@ -7,16 +7,23 @@ its ev3dev2 pointed at an emulated sysfs (`FakeBrick`, from test_ev3_backend).
 from __future__ import annotations
 
 import ast
+import os
 import re
+import signal
 import socket
+import struct
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
 import pytest
 from mazebot.backends.ev3 import Ev3Backend, Ev3Robot, parse_address
+from mazebot.backends.ev3.link import CONNECT_TIMEOUT_S, REQUEST_TIMEOUT_S, RESCUE_TIMEOUT_S
+from rpyc.core.channel import Channel
 from test_ev3_backend import (
     FAST,
     HILL_CLIMB,
@@ -72,18 +79,102 @@ def test_no_server_is_a_clear_error(paper_robot: RobotProfile) -> None:
         Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
 
 
-def test_a_server_that_does_not_speak_this_rpyc_is_a_clear_error(
-    paper_robot: RobotProfile,
-) -> None:
-    with socket.socket() as listener:  # it hangs up at once: no rpyc handshake
+# How long a failure to connect may take beyond the documented timeout (docs/ev3.md:
+# connecting gives up after 3 s, a request after 3 s): the bound is the behaviour under
+# test, its margin covers a busy machine's scheduling, not a second wait.
+MARGIN_S = 2.0
+
+
+@contextmanager
+def loopback_server(answer: Callable[[socket.socket], None]) -> Iterator[int]:
+    """A TCP server on 127.0.0.1 that accepts one connection and hands it to `answer`;
+    its port. The accepted socket stays open until the test is done with the server."""
+    with socket.socket() as listener:
         listener.bind(("127.0.0.1", 0))
         listener.listen(1)
-        port = listener.getsockname()[1]
-        hang_up = threading.Thread(target=lambda: listener.accept()[0].close())
-        hang_up.start()
-        with pytest.raises(MazebotError, match=r"does not answer as rpyc .* the brick needs rpyc"):
-            Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
-        hang_up.join()
+        accepted: list[socket.socket] = []
+
+        def serve() -> None:
+            sock, _ = listener.accept()
+            accepted.append(sock)
+            answer(sock)
+
+        thread = threading.Thread(target=serve, daemon=True)
+        thread.start()
+        try:
+            yield listener.getsockname()[1]
+        finally:
+            thread.join(60)
+            for sock in accepted:
+                sock.close()
+
+
+def silent(sock: socket.socket) -> None:
+    """Accept, and never answer."""
+
+
+def reset(sock: socket.socket) -> None:
+    """Hang up with a TCP reset (SO_LINGER 0), at once."""
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    sock.close()
+
+
+def hang_up(sock: socket.socket) -> None:
+    """Hang up politely (FIN), at once; the socket stays open, so no reset follows."""
+    sock.shutdown(socket.SHUT_WR)
+
+
+def another_protocol(sock: socket.socket) -> None:
+    """Answer with a well-framed RPyC packet of a message type this rpyc does not know, as
+    a server of another rpyc version does."""
+    payload = bytes([18]) + b"?"
+    sock.sendall(Channel.FRAME_HEADER.pack(len(payload), 0) + payload + Channel.FLUSHER)
+
+
+def connect_to(port: int, paper_robot: RobotProfile) -> tuple[str, float]:
+    """The error of connecting to the backend at 127.0.0.1:port, and how long it took."""
+    start = time.monotonic()
+    with pytest.raises(MazebotError) as caught:
+        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    return str(caught.value), time.monotonic() - start
+
+
+def test_a_silent_server_fails_within_the_connect_timeout(paper_robot: RobotProfile) -> None:
+    assert CONNECT_TIMEOUT_S == 3.0  # as docs/ev3.md says
+    with loopback_server(silent) as port:
+        message, took = connect_to(port, paper_robot)
+    assert message.startswith(f"the server at 127.0.0.1:{port} did not answer within 3 s; ")
+    assert "is an RPyC server running there" in message and "rpyc 6" not in message
+    assert CONNECT_TIMEOUT_S - 0.1 <= took < CONNECT_TIMEOUT_S + MARGIN_S
+
+
+def test_a_server_that_resets_at_once_is_a_reset_not_a_version(paper_robot: RobotProfile) -> None:
+    with loopback_server(reset) as port:
+        message, took = connect_to(port, paper_robot)
+    assert message.startswith(
+        f"the connection to 127.0.0.1:{port} was reset by the server before it answered; "
+    )
+    assert "version" not in message and "rpyc 6" not in message
+    assert took < CONNECT_TIMEOUT_S + MARGIN_S
+
+
+def test_a_server_that_hangs_up_at_once_is_a_clear_error(paper_robot: RobotProfile) -> None:
+    with loopback_server(hang_up) as port:
+        message, _ = connect_to(port, paper_robot)
+    assert message.startswith(
+        f"the server at 127.0.0.1:{port} closed the connection before it answered; "
+    )
+    assert "rpyc 6" not in message
+
+
+def test_a_server_of_another_rpyc_is_a_version_mismatch(paper_robot: RobotProfile) -> None:
+    with loopback_server(another_protocol) as port:
+        message, _ = connect_to(port, paper_robot)
+    mine = version("rpyc")
+    assert message == (
+        f"the RPyC server at 127.0.0.1:{port} does not answer as rpyc {mine} does (invalid "
+        f"message type: 18); the brick needs rpyc {mine.split('.')[0]} too (docs/ev3.md)"
+    )
 
 
 @pytest.fixture
@@ -118,6 +209,39 @@ def test_a_lost_link_stops_the_motors_through_a_new_connection(
     assert message.endswith("the motors were stopped through a new connection")
     assert "run-forever" in brick.motors["outB"].commands and braked(brick)
     ev3.close()  # reported already: nothing more to say
+
+
+def wait_until_stopped(pid: int) -> None:
+    """Until the process is stopped (a signal is delivered a moment after kill() returns)."""
+    deadline = time.monotonic() + 60  # only keeps a broken test from hanging
+    stat = Path(f"/proc/{pid}/stat")
+    while stat.read_text().rsplit(")", 1)[1].split()[0] != "T":
+        assert time.monotonic() < deadline, f"process {pid} did not stop"
+        time.sleep(0.01)
+
+
+def test_a_brick_that_falls_silent_mid_run_fails_within_the_request_timeout(
+    server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile
+) -> None:
+    process, port, _ = server
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    os.kill(process.pid, signal.SIGSTOP)  # the brick hangs: its TCP stack still accepts
+    try:
+        wait_until_stopped(process.pid)
+        start = time.monotonic()
+        with pytest.raises(MazebotError) as caught:
+            robot.set_wheel_speeds(200.0, 200.0)
+        took = time.monotonic() - start
+    finally:
+        os.kill(process.pid, signal.SIGCONT)
+    message = str(caught.value)
+    assert message.startswith(LOST_HERE.format(port=port, what="driving the motors (TimeoutError"))
+    assert (
+        f"(cannot reconnect: the server at 127.0.0.1:{port} did not answer within 2 s)" in message
+    )
+    # the request's 3 s, then the new connection's 2 s: the bound is the behaviour
+    assert took < REQUEST_TIMEOUT_S + RESCUE_TIMEOUT_S + MARGIN_S
+    robot.close()
 
 
 def test_a_link_lost_at_the_last_stop_is_raised_by_close(

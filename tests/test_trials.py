@@ -10,8 +10,6 @@ import subprocess
 import sys
 import textwrap
 import threading
-from concurrent.futures import Future
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
 from typing import IO
@@ -74,7 +72,7 @@ def test_rows_are_ordered_by_maze_then_trial_and_seeded() -> None:
     assert all(r.turns == 6 and r.failed_at_turn is None for r in rows)
 
 
-def test_parallel_rows_equal_in_process_rows(no_wall: RunSettings) -> None:
+def test_rows_are_the_same_with_one_worker_or_two(no_wall: RunSettings) -> None:
     seen: list[TrialRow] = []  # each row as it finishes
     one = run_trials(no_wall, [None], n=3, seed=3, jobs=1, progress=False, on_row=seen.append)
     assert seen == one
@@ -103,8 +101,7 @@ def test_bad_tree_is_rejected_once_before_any_trial(
     tree = tmp_path / "bad.yaml"
     tree.write_text("main: T\ntrees:\n  T:\n    DriveUntill: {below_cm: 10}\n", encoding="utf-8")
     started: list[object] = []
-    monkeypatch.setattr(trials, "run", started.append)
-    monkeypatch.setattr(trials, "ProcessPoolExecutor", lambda *a, **k: started.append(a))
+    monkeypatch.setattr(trials, "_run_pool", lambda *a: started.append(a))
     for jobs in (1, 2):
         with pytest.raises(MazebotError, match="DriveUntil"):
             run_trials(replace(MOCK, tree=str(tree)), [None], n=5, jobs=jobs, progress=False)
@@ -133,30 +130,7 @@ def test_bad_counts_are_rejected(n: int, jobs: int) -> None:
         run_trials(MOCK, [None], n=n, jobs=jobs, progress=False)
 
 
-def test_a_crash_gives_an_error_row_and_the_others_go_on(monkeypatch: pytest.MonkeyPatch) -> None:
-    real = trials.run
-
-    def flaky(settings: RunSettings) -> object:
-        if settings.seed == 1:
-            raise ZeroDivisionError("float division by zero")
-        return real(settings)
-
-    monkeypatch.setattr(trials, "run", flaky)
-    rows = run_trials(MOCK, [None], n=3, progress=False)
-    assert [r.outcome for r in rows] == ["escaped", "error", "escaped"]
-    assert rows[1].reason.startswith(
-        "ZeroDivisionError: float division by zero (at test_trials.py:"
-    )
-    assert summarise(rows)[0].failures == {"error": 1}
-
-
-def test_a_dead_worker_gives_an_error_row() -> None:
-    future: Future[TrialRow] = Future()
-    future.set_exception(BrokenProcessPool("a child process terminated abruptly"))
-    trial = trials._Trial(replace(MOCK, seed=4), "m", 5)
-    dead = trials._result(future, trial)
-    assert (dead.outcome, dead.trial, dead.seed) == ("error", 5, 4)
-    assert "worker process failed: BrokenProcessPool" in dead.reason
+# a trial that raises, hangs or loses its worker: test_trials_faults.py
 
 
 def _read_lines(stream: IO[str], into: queue.Queue[str | None]) -> None:
@@ -226,6 +200,17 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) ->
 def test_no_progress_bar_when_stderr_is_not_a_terminal(capfd: pytest.CaptureFixture[str]) -> None:
     run_trials(MOCK, [None], n=1, progress=True)
     assert capfd.readouterr().err == ""
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_the_progress_bar_counts_the_rows_from_the_workers(
+    jobs: int, capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("TTY_COMPATIBLE", "1")  # rich: stderr is a terminal,
+    monkeypatch.setenv("TTY_INTERACTIVE", "0")  # which gets the bar once, as it ends
+    run_trials(MOCK, [None], n=3, jobs=jobs, progress=True)
+    err = capfd.readouterr().err
+    assert "trials" in err and "3/3" in err and "3 escaped" in err
 
 
 # -- statistics
