@@ -212,12 +212,9 @@ def test_a_lost_link_stops_the_motors_through_a_new_connection(
 
 
 def wait_until_stopped(pid: int) -> None:
-    """Until the process is stopped (a signal is delivered a moment after kill() returns)."""
-    deadline = time.monotonic() + 60  # only keeps a broken test from hanging
-    stat = Path(f"/proc/{pid}/stat")
-    while stat.read_text().rsplit(")", 1)[1].split()[0] != "T":
-        assert time.monotonic() < deadline, f"process {pid} did not stop"
-        time.sleep(0.01)
+    """Until the child process has stopped (a signal lands a moment after kill() returns)."""
+    _, status = os.waitpid(pid, os.WUNTRACED)
+    assert os.WIFSTOPPED(status), status
 
 
 def test_a_brick_that_falls_silent_mid_run_fails_within_the_request_timeout(
