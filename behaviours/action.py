@@ -9,7 +9,9 @@ from mazebot.ports import In, Port
 
 
 def timeout_port(default_s: float) -> Port:
-    return In("timeout_s", float, default_s, "s", "fail if not done after this much backend time")
+    return In(
+        "timeout_s", float, default_s, "s", "fail if not done after this much backend time", low=0
+    )
 
 
 class Action(Leaf):

@@ -69,7 +69,14 @@ class OutOfMaze(Condition):
         In(
             "open_cm", float, NOTHING_IN_RANGE_CM, "cm", "a reading at least this far is open space"
         ),
-        In("for_s", float, 0.0, "s", "for at least this long (echoes lost in a turn are brief)"),
+        In(
+            "for_s",
+            float,
+            0.0,
+            "s",
+            "for at least this long (echoes lost in a turn are brief)",
+            low=0,
+        ),
     )
     open_cm: float
     for_s: float

@@ -8,6 +8,7 @@ reads must be written by a node before it (in tick order) or be given in the fil
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -21,7 +22,7 @@ from mazebot.node import BlackboardKey
 from mazebot.ports import Port
 from mazebot.registry import SUBTREE, Registry, default_registry
 from mazebot.source import load_text
-from mazebot.treefile import KeyRef, Node, ParamRef, TreeFile, read_tree_file
+from mazebot.treefile import MAX_NODES, KeyRef, Node, ParamRef, TreeFile, read_tree_file
 
 _QUANTITY = re.compile(r"^\s*([-+]?)\s*((?:\d|\.\d).*)$")  # a number, maybe with a unit
 
@@ -47,10 +48,23 @@ def parse_overrides(assignments: Iterable[str]) -> dict[str, Any]:
         if not sep or not name.strip():
             raise MazebotError(f"--set {text}: expected NAME=VALUE, e.g. --set stop_cm=12")
         value = load_text(raw, f"--set {name}") if raw.strip() else ""
-        if isinstance(value, (dict, list)):
-            raise MazebotError(f"--set {text}: a parameter takes a number, string or boolean")
+        wrong = _override_problem(value)
+        if wrong:
+            raise MazebotError(f"--set {text}: {wrong}")
         overrides[name.strip()] = value
     return overrides
+
+
+def _override_problem(value: Any) -> str:
+    """What is wrong with a parameter's value from --set, or '' (the ports it feeds check
+    the rest, each against its own type, when the tree compiles)."""
+    if value is None:
+        return "a parameter takes a number, string or boolean, got nothing (null)"
+    if isinstance(value, (bool, str, int)):
+        return ""
+    if isinstance(value, float):
+        return "" if math.isfinite(value) else f"a parameter takes a finite number, got {value}"
+    return "a parameter takes a number, string or boolean"
 
 
 def compile_tree(
@@ -103,12 +117,15 @@ class _Compiler:
         self.written: dict[str, Port | None] = {}
         self.paths: dict[int, str] = {}
         self.instances = 0
+        self.built = 0  # node instances, subtrees expanded
         self.initial = dict(source.blackboard)  # as written, before any port converted it
 
     def compile(self) -> CompiledTree:
-        for name in self.overrides:
+        for name, value in self.overrides.items():
             if name not in self.source.params:
                 self.problems.add(None, "--set: " + unknown("parameter", name, self.source.params))
+            elif wrong := _override_problem(value):
+                self.problems.add(None, f"--set {name}: {wrong}")
         for tree in self.source.trees.values():
             self._resolve_all(tree)
         for key in self.source.blackboard:
@@ -147,10 +164,13 @@ class _Compiler:
             port = node_type.port(key)
             if raw is None and port is not None:  # no port value; the reader reported it
                 continue
-            if node.type == SUBTREE and port is None:
-                values[key] = (
-                    self._param(raw, mark, node.path) if isinstance(raw, ParamRef) else raw
-                )
+            if node.type == SUBTREE and port is None:  # a remap: the ports it feeds check it
+                value = self._param(raw, mark, node.path) if isinstance(raw, ParamRef) else raw
+                if isinstance(value, float) and not math.isfinite(value):  # even if none does
+                    self.problems.add(
+                        mark, f"port '{key}': expected a finite number, got {value}", node.path
+                    )
+                values[key] = value
                 continue
             if port is None:
                 names = [p.name for p in node_type.ports]
@@ -175,6 +195,13 @@ class _Compiler:
                     )
                 else:
                     values[port.name] = port.default
+        for port in node_type.ports:
+            count = values.get(port.name)
+            if port.counts_children and isinstance(count, int) and node.written_children:
+                wrong = port.check_count(count, node.written_children)
+                if wrong:
+                    mark = node.value_marks.get(port.name, node.mark)
+                    self.problems.add(mark, f"port '{port.name}': {wrong}", node.path)
         if node.type == SUBTREE:
             for key in ("id", "_autoremap"):
                 if isinstance(values.get(key), KeyRef):
@@ -268,6 +295,17 @@ class _Compiler:
         assert node_type is not None
         if node.type == SUBTREE:
             return self._subtree(node, values, scope, stack)
+        self.built += 1
+        if self.built > MAX_NODES:
+            if self.built == MAX_NODES + 1:  # said once, at the node that passes the limit
+                self.problems.add(
+                    node.mark,
+                    f"the tree expands to more than {MAX_NODES} nodes (each SubTree is "
+                    "expanded in place, so subtrees that use others twice double at each level)",
+                    node.path,
+                )
+            self.construct = False
+            return None
         for port in node_type.ports:
             value = values.get(port.name)
             if isinstance(value, KeyRef):

@@ -125,8 +125,20 @@ CONTROLS: tuple[NodeType, ...] = (
         "Ticks all children together; succeeds or fails when enough of them have.",
         lambda name, v, children: Parallel(name, children, v["success_count"], v["failure_count"]),
         ports=(
-            In("success_count", int, -1, doc="successes needed to succeed (-1: all children)"),
-            In("failure_count", int, 1, doc="failures that make it fail (-1: all children)"),
+            In(
+                "success_count",
+                int,
+                -1,
+                doc="successes needed to succeed (-1: all children)",
+                counts_children=True,
+            ),
+            In(
+                "failure_count",
+                int,
+                1,
+                doc="failures that make it fail (-1: all children)",
+                counts_children=True,
+            ),
         ),
     ),
     NodeType.decorator(

@@ -25,14 +25,22 @@ from mazebot.maze_grid import (
     search,
     units,
 )
-from mazebot.schema import Fields
-from mazebot.source import load_text
+from mazebot.schema import Fields, Range
+from mazebot.source import load_text, read_source
 
 HEADINGS = {"east": 0.0, "north": 90.0, "west": 180.0, "south": -90.0}
 
 MICROMOUSE_CELL_CM = 18.0
 MICROMOUSE_WALL_THICKNESS_CM = 1.2
 MICROMOUSE_WALL_HEIGHT_CM = 5.0
+
+# The ranges of a maze file's numbers (docs/mazes.md lists them); a file outside them is
+# rejected before anything moves.
+CELL_CM = Range(1, 1000, positive=True)
+WALL_THICKNESS_CM = Range(0, 100, positive=True)  # and thinner than a cell
+WALL_HEIGHT_CM = Range(0, 1000, positive=True)
+START_CM = Range(-1e6, 1e6)  # and inside the maze
+HEADING_DEG = Range(-360, 360)
 
 
 @dataclass(frozen=True)
@@ -144,20 +152,21 @@ def load_maze(path: str | Path, cell_cm: float | None = None) -> Maze:
     """Read and check a maze file (.yaml/.yml, or micromouse .txt); every mistake at once."""
     path = Path(path)
     _kind(str(path))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MazebotError(f"{path}: no such maze file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MazebotError(f"{path}: cannot read maze file: {exc}") from None
-    return parse_maze(text, str(path), cell_cm)
+    return parse_maze(read_source(path, "maze file"), str(path), cell_cm)
 
 
 def parse_maze(text: str, file: str, cell_cm: float | None = None) -> Maze:
     """Check maze text; `file` names it in errors, and its suffix says which format it is."""
-    if cell_cm is not None and cell_cm <= 0:
-        raise MazebotError(f"{file}: the cell size must be greater than 0, got {cell_cm:g} cm")
+    if cell_cm is not None:
+        wrong = CELL_CM.problem("cell_cm", cell_cm)
+        if wrong:
+            raise MazebotError(f"{file}: the cell size {wrong}")
     if _kind(file) == "txt":
+        if cell_cm is not None and cell_cm <= MICROMOUSE_WALL_THICKNESS_CM:
+            raise MazebotError(
+                f"{file}: the cell size 'cell_cm' must be more than the walls' thickness, "
+                f"{MICROMOUSE_WALL_THICKNESS_CM:g} cm, got {cell_cm:g}"
+            )
         return _from_text(text, file, cell_cm)
     return _from_yaml(text, file, cell_cm)
 
@@ -215,14 +224,18 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
 def _from_yaml(text: str, file: str, cell_cm: float | None) -> Maze:
     problems = Problems()
     top = Fields(load_text(text, file), problems, "", Mark(file, 1, 1))
-    size = top.number("cell_cm", cell_cm, positive=True)
-    thickness = top.number("wall_thickness_cm", MICROMOUSE_WALL_THICKNESS_CM, positive=True)
+    size = top.number("cell_cm", cell_cm, within=CELL_CM)
+    thickness = top.number(
+        "wall_thickness_cm", MICROMOUSE_WALL_THICKNESS_CM, within=WALL_THICKNESS_CM
+    )
     header = _Header(
         name=top.text("name", Path(file).stem),
         file=file,
         cell_cm=cell_cm or size,
         wall_thickness_cm=thickness,
-        wall_height_cm=top.number("wall_height_cm", MICROMOUSE_WALL_HEIGHT_CM, positive=True),
+        wall_height_cm=top.number(
+            "wall_height_cm", MICROMOUSE_WALL_HEIGHT_CM, within=WALL_HEIGHT_CM
+        ),
         description=top.text("description", ""),
     )
     if 0 < header.cell_cm <= thickness:
@@ -346,7 +359,7 @@ def _start_place(
             spec.seen.update(("x_cm", "y_cm"))
             problems.add(spec.mark, "give either 'cell' or 'x_cm' and 'y_cm', not both", "start")
         return _start_cell(grid, spec, problems), None
-    x, y = spec.number("x_cm"), spec.number("y_cm")
+    x, y = spec.number("x_cm", within=START_CM), spec.number("y_cm", within=START_CM)
     width, height = grid.cols * cell_cm, grid.rows * cell_cm
     if 0 <= x < width and 0 <= y < height:
         cell = min(int(x // cell_cm), grid.cols - 1), min(int(y // cell_cm), grid.rows - 1)
@@ -385,6 +398,12 @@ def _heading(spec: Fields, problems: Problems) -> float | None:
     if isinstance(value, str) and value in HEADINGS:
         return HEADINGS[value]
     if isinstance(value, (int, float)) and not isinstance(value, bool):
+        wrong = HEADING_DEG.problem("heading", value)
+        if wrong:
+            problems.add(
+                spec.where("heading"), f"{wrong} (degrees counter-clockwise from east)", "start"
+            )
+            return None
         return -((180.0 - value) % 360.0 - 180.0)
     if isinstance(value, str):
         message = unknown("heading", value, HEADINGS)

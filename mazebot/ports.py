@@ -41,6 +41,7 @@ class Port:
     choices: tuple[str, ...] = ()
     sensor: bool = False  # the value names one of the robot's sensors
     low: float | None = None  # the least value a number may take
+    counts_children: bool = False  # an integer that counts the node's children (below)
 
     @property
     def required(self) -> bool:
@@ -81,6 +82,22 @@ class Port:
             raise ValueError(f"expected one of {', '.join(self.choices)}, got {short_repr(value)}")
         return value
 
+    def check_count(self, value: int, children: int) -> str:
+        """What is wrong with a count of `children` (a port that `counts_children`), or ''.
+
+        As in BehaviorTree.CPP's Parallel, -1 is all the children, -2 all but one, and so
+        on: a count must come to 1 to `children` (BehaviorTree.CPP rejects more than there
+        are children, and a count that comes to 0 would decide before any child ran)."""
+        if 1 <= value <= children or -children <= value <= -1:
+            return ""
+        got = short_repr(value)
+        if children == 1:
+            return f"expected 1 or -1 (the node has one child), got {got}"
+        return (
+            f"expected 1 to {children}, or -1 to -{children} counting back from all "
+            f"{children} children (-1: all), got {got}"
+        )
+
     def _number_words(self) -> str:
         kind = "a whole number" if self.type is int else "a number"
         return f"{kind} in {self.unit}" if self.unit else kind
@@ -96,9 +113,11 @@ def In(
     choices: tuple[str, ...] = (),
     sensor: bool = False,
     low: float | None = None,
+    counts_children: bool = False,
 ) -> Port:
-    """Declare an input port."""
-    return Port(name, type, default, unit, doc, "in", choices, sensor, low)
+    """Declare an input port. `low` is the least value a number may take; a port that
+    `counts_children` takes 1 to n, or -1 (all) to -n, for a node of n children."""
+    return Port(name, type, default, unit, doc, "in", choices, sensor, low, counts_children)
 
 
 def Out(name: str, type: type, unit: str = "", doc: str = "") -> Port:

@@ -7,12 +7,13 @@ left, in centimetres; headings in degrees, counter-clockwise from straight ahead
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
-from mazebot.schema import Fields
+from mazebot.schema import Fields, Range
 from mazebot.source import load_file
 
 
@@ -37,18 +38,17 @@ class Body:
     mass_kg: float = 0.75
 
 
-def _bounds(
-    low: float | None = None, high: float | None = None, positive: bool = False
-) -> dict[str, Any]:
-    return {"low": low, "high": high, "positive": positive}
+def _bounds(low: float, high: float, positive: bool = False) -> dict[str, Range]:
+    """A field's range, read by the loader and listed in docs/simulator.md."""
+    return {"range": Range(low, high, positive)}
 
 
 @dataclass(frozen=True)
 class MotorModel:
     """How the simulator's wheels follow their commands (the EV3 backend ignores it)."""
 
-    time_constant_s: float = field(default=0.05, metadata=_bounds(positive=True))
-    tyre_friction: float = field(default=0.8, metadata=_bounds(positive=True))
+    time_constant_s: float = field(default=0.05, metadata=_bounds(0, 10, positive=True))
+    tyre_friction: float = field(default=0.8, metadata=_bounds(0, 10, positive=True))
     turn_slip_probability: float = field(default=0.0, metadata=_bounds(0, 1))
     turn_slip_fraction: float = field(default=0.3, metadata=_bounds(0, 1))
 
@@ -57,12 +57,12 @@ class MotorModel:
 class UltrasonicModel:
     """How the simulator's ultrasonic sensors measure (the EV3 backend ignores it)."""
 
-    update_period_s: float = field(default=0.1, metadata=_bounds(positive=True))
+    update_period_s: float = field(default=0.1, metadata=_bounds(0, 10, positive=True))
     cone_deg: float = field(default=20.0, metadata=_bounds(0, 90))
-    rays: int = field(default=7, metadata=_bounds(1))
-    min_range_cm: float = field(default=3.0, metadata=_bounds(0))
+    rays: int = field(default=7, metadata=_bounds(1, 100))
+    min_range_cm: float = field(default=3.0, metadata=_bounds(0, 255))
     max_range_cm: float = field(default=250.0, metadata=_bounds(1, 255))
-    resolution_cm: float = field(default=0.1, metadata=_bounds(positive=True))
+    resolution_cm: float = field(default=0.1, metadata=_bounds(0.001, 10, positive=True))
     noise_fraction: float = field(default=0.01, metadata=_bounds(0, 1))
     max_incidence_deg: float = field(default=45.0, metadata=_bounds(0, 90))
     misread_probability: float = field(default=0.0, metadata=_bounds(0, 1))
@@ -121,9 +121,9 @@ def _read_model(fields: Fields, base: Model) -> Model:
     for f in dataclasses.fields(base):
         default = getattr(base, f.name)
         if isinstance(default, int):
-            values[f.name] = fields.integer(f.name, default, low=f.metadata["low"])
+            values[f.name] = fields.integer(f.name, default, within=f.metadata["range"])
         else:
-            values[f.name] = fields.number(f.name, default, **f.metadata)
+            values[f.name] = fields.number(f.name, default, within=f.metadata["range"])
     fields.done()
     model = type(base)(**values)
     if isinstance(model, UltrasonicModel) and model.min_range_cm >= model.max_range_cm:
@@ -133,6 +133,80 @@ def _read_model(fields: Fields, base: Model) -> Model:
     return model
 
 
+# The ranges of the profile's own numbers (the models' are in their fields' metadata); a
+# profile outside them is rejected before anything moves. docs/simulator.md lists them.
+WHEEL_DIAMETER_CM = Range(1, 50, positive=True)
+TRACK_WIDTH_CM = Range(1, 100, positive=True)
+MAX_SPEED_DEG_S = Range(0, 10_000, positive=True)
+BODY_SIZE_CM = Range(1, 200, positive=True)  # length_cm and width_cm
+FRONT_CM = Range(0, 200, positive=True)
+MASS_KG = Range(0.01, 100, positive=True)
+SENSOR_PLACE_CM = Range(-200, 200)  # x_cm and y_cm, from the axle's midpoint
+SENSOR_HEADING_DEG = Range(-180, 180)
+
+MOTOR_PORTS = re.compile(r"out[A-P]")
+SENSOR_PORTS = re.compile(r"in(?:[1-9]|1[0-6])")
+_PORT_WORDS = (
+    "motors go on outA to outP, sensors on in1 to in16, or give an ev3dev2 address "
+    "with a ':' (ev3-ports:outB)"
+)
+
+
+def _check_port(port: str, motor: bool) -> str:
+    """What is wrong with a device's port name, or ''. A port is a LEGO name (outA..outP
+    for motors, in1..in16 for sensors) or an ev3dev2 address, which has a ':'."""
+    if not port or port != port.strip() or any(c.isspace() for c in port):
+        return f"'{port}' is not a port: {_PORT_WORDS}"
+    name = port.rpartition(":")[2]  # ev3-ports:outB is outB
+    right, wrong = (MOTOR_PORTS, SENSOR_PORTS) if motor else (SENSOR_PORTS, MOTOR_PORTS)
+    if wrong.fullmatch(name):
+        kind = "a sensor (input) port" if motor else "a motor (output) port"
+        where = "an output port, outA to outP" if motor else "an input port, in1 to in16"
+        return f"'{port}' is {kind}: a {'motor' if motor else 'sensor'} goes on {where}"
+    if ":" not in port and not right.fullmatch(port):
+        return f"unknown port '{port}': {_PORT_WORDS}"
+    return ""
+
+
+def _same_port(port: str) -> str:
+    """The port as compared with the others: ev3-ports:outB is outB."""
+    return port.removeprefix("ev3-ports:")
+
+
+def _check_ports(
+    top: Fields,
+    left_port: str,
+    right_port: str,
+    sensors: dict[str, SensorMount],
+    problems: Problems,
+) -> None:
+    """Each device on a port of its kind, and no two devices on one port."""
+    motors = top.child("motors")
+    devices = [
+        ("the left motor", left_port, True, motors.where("left_port"), "motors"),
+        ("the right motor", right_port, True, motors.where("right_port"), "motors"),
+    ]
+    for mount in sensors.values():
+        fields = top.child("sensors").child(mount.name)
+        if not isinstance(fields.raw("port"), str):
+            continue  # missing, or not a name: reported where the sensor was read
+        device = f"sensor '{mount.name}'"
+        devices.append((device, mount.port, False, fields.where("port"), "sensors." + mount.name))
+    for _, port, motor, where, path in devices:
+        if wrong := _check_port(port, motor):
+            problems.add(where, wrong, path)
+    ports = [_same_port(port) for _, port, _, _, _ in devices]
+    if ports[0] == ports[1]:
+        problems.add(devices[1][3], f"both motors are on port '{right_port}'", "motors")
+    sensor_ports = ports[2:]
+    for (device, port, _, where, path), same in zip(devices[2:], sensor_ports, strict=True):
+        if sensor_ports.count(same) > 1:
+            problems.add(where, f"port '{port}' is used by more than one sensor", path)
+        elif same in ports[:2]:
+            wheel = devices[ports.index(same)][0]
+            problems.add(where, f"port '{port}' is used by {wheel} and by {device}", path)
+
+
 def load_profile(path: str | Path) -> RobotProfile:
     """Read and check a robot profile; every mistake is reported at once."""
     data = load_file(path, "robot profile")
@@ -140,20 +214,20 @@ def load_profile(path: str | Path) -> RobotProfile:
     top = Fields(data, problems, "", Mark(str(path), 1, 1))
     name = top.text("name", Path(path).stem)
     wheels = top.child("wheels")
-    diameter = wheels.number("diameter_cm", positive=True)
-    track = wheels.number("track_width_cm", positive=True)
+    diameter = wheels.number("diameter_cm", within=WHEEL_DIAMETER_CM)
+    track = wheels.number("track_width_cm", within=TRACK_WIDTH_CM)
     wheels.done()
     motors = top.child("motors")
     left_port = motors.text("left_port", "outB")
     right_port = motors.text("right_port", "outC")
-    max_speed = motors.number("max_speed_deg_s", 1050.0, positive=True)
+    max_speed = motors.number("max_speed_deg_s", 1050.0, within=MAX_SPEED_DEG_S)
     motors.done()
     body_fields = top.child("body")
     body = Body(
-        length_cm=body_fields.number("length_cm", positive=True),
-        width_cm=body_fields.number("width_cm", positive=True),
-        front_cm=body_fields.number("front_cm", positive=True),
-        mass_kg=body_fields.number("mass_kg", Body.mass_kg, positive=True),
+        length_cm=body_fields.number("length_cm", within=BODY_SIZE_CM),
+        width_cm=body_fields.number("width_cm", within=BODY_SIZE_CM),
+        front_cm=body_fields.number("front_cm", within=FRONT_CM),
+        mass_kg=body_fields.number("mass_kg", Body.mass_kg, within=MASS_KG),
     )
     body_fields.done()
     sensors: dict[str, SensorMount] = {}
@@ -162,21 +236,14 @@ def load_profile(path: str | Path) -> RobotProfile:
         sensors[sensor_name] = SensorMount(
             name=sensor_name,
             port=s.text("port"),
-            x_cm=s.number("x_cm"),
-            y_cm=s.number("y_cm"),
-            heading_deg=s.number("heading_deg", low=-180, high=180),
+            x_cm=s.number("x_cm", within=SENSOR_PLACE_CM),
+            y_cm=s.number("y_cm", within=SENSOR_PLACE_CM),
+            heading_deg=s.number("heading_deg", within=SENSOR_HEADING_DEG),
         )
         s.done()
     if not sensors:
         problems.add(top.mark, "a robot needs at least one sensor under 'sensors'")
-    ports = [m.port for m in sensors.values()]
-    for mount in sensors.values():
-        if ports.count(mount.port) > 1:
-            problems.add(
-                top.child("sensors").child(mount.name).where("port"),
-                f"port '{mount.port}' is used by more than one sensor",
-                f"sensors.{mount.name}",
-            )
+    _check_ports(top, left_port, right_port, sensors, problems)
     motor_model = _read_model(top.child("motor_model"), MotorModel())
     ultrasonic_model = _read_model(top.child("ultrasonic_model"), UltrasonicModel())
     presets: dict[str, Preset] = {}

@@ -6,7 +6,9 @@ bad input the same way: where, what was expected, and a did-you-mean for unknown
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import Any
 
 from mazebot.errors import Mark, Problems, unknown
@@ -25,6 +27,59 @@ def _kind(value: Any) -> str:
     if isinstance(value, dict):
         return "a mapping"
     return "nothing" if value is None else type(value).__name__
+
+
+def show_number(value: float) -> str:
+    """A number as a message shows it: 2.5, -3, nan, inf, and a huge integer by its size
+    (a 400-digit integer is never written out, nor turned into a float)."""
+    if isinstance(value, int) and not -(10**15) < value < 10**15:
+        try:
+            digits = len(str(abs(value)))
+        except ValueError:  # more digits than Python converts to text
+            digits = math.floor(math.log10(abs(value))) + 1
+        return f"{'a negative' if value < 0 else 'a'} {digits}-digit integer"
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
+@dataclass(frozen=True)
+class Range:
+    """Where a number of a file may lie: from `low` to `high`, and above 0 when `positive`.
+
+    Every number a file gives has one: NaN, infinity and integers too large for a float are
+    outside them all."""
+
+    low: float
+    high: float
+    positive: bool = False
+
+    def __str__(self) -> str:
+        """'from 1 to 100', or 'greater than 0 and at most 100'."""
+        if self.positive and self.low <= 0:
+            return f"greater than 0 and at most {self.high:g}"
+        return f"from {self.low:g} to {self.high:g}"
+
+    def problem(self, key: str, value: float, whole: bool = False) -> str:
+        """What is wrong with `value` of `key`, or '' when it is within the range.
+
+        Compares without converting to float, so an integer of any size is judged, never
+        raised on."""
+        if isinstance(value, float) and not math.isfinite(value):
+            kind = "a whole number" if whole else "a finite number"
+            return f"'{key}' must be {kind} {self}, got {value}"
+        if self.positive and value <= 0:
+            return f"'{key}' must be greater than 0, got {show_number(value)}"
+        if value < self.low:
+            return f"'{key}' must be at least {self.low:g}, got {show_number(value)}"
+        if value > self.high:
+            return f"'{key}' must be at most {self.high:g}, got {show_number(value)}"
+        return ""
+
+    def stand_in(self) -> float:
+        """A value within the range, returned for a bad one (already reported), so that
+        the checks that follow do not trip over it before the file is rejected."""
+        if self.low > 0 or not self.positive:
+            return min(max(0.0, self.low), self.high)
+        return self.high
 
 
 class Fields:
@@ -65,44 +120,28 @@ class Fields:
         self.seen.add(key)
         return self.data.get(key, default)
 
-    def number(
-        self,
-        key: str,
-        default: float | None = None,
-        *,
-        low: float | None = None,
-        high: float | None = None,
-        positive: bool = False,
-    ) -> float:
-        """A number within bounds; a missing key with no default is a problem."""
+    def number(self, key: str, default: float | None = None, *, within: Range) -> float:
+        """A number `within` its range; a missing key with no default is a problem."""
         self.seen.add(key)
         if key not in self.data:
             if default is None:
                 self.problems.add(self.mark, f"missing '{key}' (a number)", self.path)
-                return 0.0
+                return within.stand_in()
             return default
         value = self.data[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.problems.add(
                 self.where(key), f"'{key}' must be a number, got {_kind(value)}", self.path
             )
-            return default if default is not None else 0.0
-        value = float(value)
-        if positive and value <= 0:
-            self.problems.add(
-                self.where(key), f"'{key}' must be greater than 0, got {value:g}", self.path
-            )
-        if low is not None and value < low:
-            self.problems.add(
-                self.where(key), f"'{key}' must be at least {low:g}, got {value:g}", self.path
-            )
-        if high is not None and value > high:
-            self.problems.add(
-                self.where(key), f"'{key}' must be at most {high:g}, got {value:g}", self.path
-            )
-        return value
+            return default if default is not None else within.stand_in()
+        wrong = within.problem(key, value)
+        if wrong:
+            self.problems.add(self.where(key), wrong, self.path)
+            return default if default is not None else within.stand_in()
+        return float(value)
 
-    def integer(self, key: str, default: int | None = None, *, low: int | None = None) -> int:
+    def integer(self, key: str, default: int | None = None, *, within: Range) -> int:
+        """A whole number `within` its range."""
         self.seen.add(key)
         if key not in self.data and default is not None:
             return default
@@ -111,11 +150,11 @@ class Fields:
             self.problems.add(
                 self.where(key), f"'{key}' must be a whole number, got {_kind(value)}", self.path
             )
-            return default if default is not None else 0
-        if low is not None and value < low:
-            self.problems.add(
-                self.where(key), f"'{key}' must be at least {low}, got {value}", self.path
-            )
+            return default if default is not None else math.ceil(within.stand_in())
+        wrong = within.problem(key, value, whole=True)
+        if wrong:
+            self.problems.add(self.where(key), wrong, self.path)
+            return default if default is not None else math.ceil(within.stand_in())
         return value
 
     def text(

@@ -6,8 +6,10 @@ lists keep the file:line:column of each key and item so that errors can point at
 
 from __future__ import annotations
 
+import os
 import re
 import reprlib
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -143,16 +145,91 @@ def _layout_hint(text: str, problem: str, line: int, column: int) -> str:
     return f"; check the indentation of line {line + 1} against {against}"
 
 
-def load_file(path: str | Path, what: str = "file") -> Any:
-    """Read and parse a YAML file, with a clear error when it cannot be read."""
+MAX_FILE_BYTES = 1024 * 1024
+"""The largest input file mazebot reads (1 MiB): tree, maze, robot and scenario files alike.
+
+The shipped files are a few kB (the largest, robots/ev3_paper.yaml, under 5 kB; a 32 x 32
+contest maze is about 8.5 kB), so this leaves room for anything written by hand or
+generated, and keeps a mistaken input (a log, an image, /dev/zero) from filling memory."""
+
+_NOT_REGULAR = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def _not_regular(mode: int) -> str:
+    kind = next((what for test, what in _NOT_REGULAR if test(mode)), "")
+    return f"it is {kind}, not a regular file" if kind else "it is not a regular file"
+
+
+def read_source(path: str | Path, what: str = "file") -> str:
+    """The text of an input file: the one way every loader reads a file.
+
+    Only a regular file of at most `MAX_FILE_BYTES` in UTF-8 is read. Whether it is regular
+    is checked before it is opened, so a FIFO without a writer never blocks and a device
+    (/dev/zero) is never read; the file is then opened without blocking and checked again,
+    in case it was swapped in between. Line breaks are read as Python's text mode reads
+    them (CR LF and CR become LF). Every failure is a MazebotError that names the file."""
     path = Path(path)
+    too_large = (
+        f"{path}: cannot read {what}: it is larger than {MAX_FILE_BYTES / 2**20:g} MiB "
+        f"({MAX_FILE_BYTES} bytes), the most mazebot reads from a file"
+    )
     try:
-        text = path.read_text(encoding="utf-8")
+        status = os.stat(path)
+        mode = status.st_mode
     except FileNotFoundError:
         raise MazebotError(f"{path}: no such {what}") from None
-    except (OSError, ValueError) as exc:  # ValueError: undecodable text, a NUL in the name
-        raise MazebotError(f"{path}: cannot read {what}: {exc}") from None
-    return load_text(text, str(path))
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the name
+        raise MazebotError(f"{path}: cannot read {what}: {_reason(exc)}") from None
+    if not stat.S_ISREG(mode):
+        raise MazebotError(f"{path}: cannot read {what}: {_not_regular(mode)}")
+    if status.st_size > MAX_FILE_BYTES:
+        raise MazebotError(too_large)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
+    try:
+        fd = os.open(path, flags)
+    except (OSError, ValueError) as exc:
+        raise MazebotError(f"{path}: cannot read {what}: {_reason(exc)}") from None
+    try:
+        with os.fdopen(fd, "rb") as file:
+            mode = os.fstat(file.fileno()).st_mode
+            if not stat.S_ISREG(mode):
+                raise MazebotError(f"{path}: cannot read {what}: {_not_regular(mode)}")
+            data = file.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise MazebotError(f"{path}: cannot read {what}: {_reason(exc)}") from None
+    if len(data) > MAX_FILE_BYTES:  # grown since, or a file whose size says nothing (/proc)
+        raise MazebotError(too_large)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        where = _byte_mark(data, exc.start, str(path))
+        raise MazebotError.at(
+            where, f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be read ({exc.reason})"
+        ) from None
+    return text.replace("\r\n", "\n").replace("\r", "\n")
+
+
+def _reason(exc: BaseException) -> str:
+    return exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+
+
+def _byte_mark(data: bytes, offset: int, file: str) -> Mark:
+    """The line and column (in characters) of a byte offset of UTF-8 text."""
+    before = data[:offset].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    line_start = before.rfind(b"\n") + 1
+    column = len(before[line_start:].decode("utf-8", errors="replace"))
+    return Mark(file, before.count(b"\n") + 1, column + 1)
+
+
+def load_file(path: str | Path, what: str = "file") -> Any:
+    """Read (with `read_source`) and parse a YAML file; errors name the file."""
+    return load_text(read_source(path, what), str(path))
 
 
 _PLAIN_TAGS = {"tag:yaml.org,2002:seq", "tag:yaml.org,2002:map"}
@@ -173,11 +250,13 @@ class _Builder:
             try:
                 return self.constructor.construct_object(node, deep=True)
             except yaml.MarkedYAMLError as exc:
-                raise MazebotError.at(mark, f"bad value {node.value!r}: {exc.problem}") from None
+                raise MazebotError.at(
+                    mark, f"bad value {short_repr(node.value)}: {exc.problem}"
+                ) from None
             except RecursionError:
                 raise
             except Exception as exc:  # a tagged scalar fails in many ways: !!bool x, !!int ''
-                raise MazebotError.at(mark, f"bad value {node.value!r}: {exc}") from None
+                raise MazebotError.at(mark, f"bad value {short_repr(node.value)}: {exc}") from None
         if node.tag not in _PLAIN_TAGS:
             raise MazebotError.at(mark, f"YAML tag '{node.tag}' is not supported here")
         if id(node) in self.built:  # an alias: share what was built, never expand twice

@@ -7,6 +7,7 @@ A node is `Type` or `Type: body`; docs/tree-language.md describes the syntax.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +21,11 @@ from mazebot.source import Map, Seq, load_file, short_repr
 _PARAM = re.compile(r"^(-?)\$([A-Za-z_][A-Za-z0-9_]*)$")
 _KEY = re.compile(r"^\{([A-Za-z_][A-Za-z0-9_]*)\}$")
 _KEY_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_NAME_RULE = "letters, digits and _, not starting with a digit"
+
+MAX_NODES = 10_000
+"""The most nodes a tree file and its includes may hold, counted as written (a YAML alias
+counts each time it is used). The shipped trees have fewer than 30."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +55,7 @@ class Node:
     port_marks: dict[str, Mark] = field(default_factory=dict)  # where each port's name is
     value_marks: dict[str, Mark] = field(default_factory=dict)  # where each port's value is
     children: list[Node] = field(default_factory=list)
+    written_children: int = 0  # as written, those with mistakes too
 
     @property
     def label(self) -> str:
@@ -88,6 +95,7 @@ class _Reader:
         self.registry = registry
         self.problems = problems
         self.loaded: set[Path] = set()
+        self.nodes = 0  # read so far, in every file
 
     def read(self, path: Path, included_at: Mark | None) -> TreeFile | None:
         try:
@@ -95,7 +103,14 @@ class _Reader:
         except MazebotError as error:
             if included_at is None:
                 raise
-            self.problems.add(included_at, f"cannot include {path}: " + error.problems[0].message)
+            problem = error.problems[0]
+            if problem.mark is not None:  # a YAML mistake: shown where it is, in the library
+                self.problems.add(
+                    problem.mark, f"{problem.message} (in a file included at {included_at})"
+                )
+            else:  # a file that cannot be read: "lib.yaml: cannot read tree file: ..."
+                reason = problem.message.removeprefix(f"{path}: ")
+                self.problems.add(included_at, f"cannot include {path}: {reason}")
             return None
         self.loaded.add(path.resolve())  # after reading: a path that cannot be read may not resolve
         file = str(path)
@@ -122,14 +137,25 @@ class _Reader:
             if included is not None:
                 self._merge(result, included)
         for name, value, mark in top.items("params"):
+            if not _KEY_NAME.match(name):
+                self.problems.add(mark, f"'{name}' is not a parameter name ({_NAME_RULE})")
             if isinstance(value, (dict, list)) or value is None:
                 self.problems.add(mark, f"parameter '{name}' must be a number, string or boolean")
                 value = None  # reported here; its uses say no more
+            elif _not_finite(value):
+                self.problems.add(
+                    top.data["params"].value_mark(name),
+                    f"parameter '{name}' must be a finite number, got {value}",
+                )
+                value = None
             result.params[name] = Param(name, value, mark)
         for key, value, mark in top.items("blackboard"):
             if not _KEY_NAME.match(key):
+                self.problems.add(mark, f"'{key}' is not a blackboard entry name ({_NAME_RULE})")
+            if _not_finite(value):
                 self.problems.add(
-                    mark, f"'{key}' is not a blackboard entry name (letters, digits, _)"
+                    top.data["blackboard"].value_mark(key),
+                    f"blackboard entry '{key}' must be a finite number, got {value}",
                 )
             result.blackboard[key] = value
             result.blackboard_marks[key] = mark
@@ -191,6 +217,16 @@ class _Reader:
         if node_type is None:
             self.problems.add(mark, self.registry.unknown_node(type_name), path)
             return None
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            if self.nodes == MAX_NODES + 1:  # said once, where the limit is passed
+                self.problems.add(
+                    mark,
+                    f"more than {MAX_NODES} nodes in the tree file and its includes "
+                    "(a YAML alias counts each time it is used)",
+                    path,
+                )
+            return None
         node = Node(type_name, mark, here)
         if node_type.category == "control":
             if isinstance(body, Seq):
@@ -215,6 +251,7 @@ class _Reader:
             count = self._body(node, body, body_mark, "child")
         else:
             count = self._body(node, body, body_mark, None)
+        node.written_children = count or 0
         lo, hi = node_type.children
         if count is not None and (count < lo or (hi is not None and count > hi)):
             self.problems.add(mark, _children_message(type_name, node_type.category, count), here)
@@ -267,7 +304,12 @@ class _Reader:
         for key, value in body.items():
             key_mark, value_mark = body.key_mark(key), body.value_mark(key)
             if key == "name":
-                node.name = str(value)
+                if isinstance(value, (str, int, float)) and not _not_finite(value):
+                    node.name = str(value)
+                else:
+                    self.problems.add(
+                        value_mark, f"'name' must be a name, got {short_repr(value)}", node.path
+                    )
             elif key == children_key == "children":
                 if not isinstance(value, Seq):
                     self.problems.add(value_mark, "'children' must be a list of nodes", node.path)
@@ -315,6 +357,11 @@ class _Reader:
             )
             return None
         return value
+
+
+def _not_finite(value: Any) -> bool:
+    """NaN or an infinity: a number no port, parameter or entry may hold."""
+    return isinstance(value, float) and not math.isfinite(value)
 
 
 def _with_children(items: Seq) -> Map:

@@ -10,7 +10,6 @@ The file format is described in docs/mock.md.
 from __future__ import annotations
 
 import bisect
-import reprlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,11 +17,20 @@ from typing import Any
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
 from mazebot.robot import NOTHING_IN_RANGE_CM
-from mazebot.schema import Fields
-from mazebot.source import Map, Seq, load_file
+from mazebot.schema import Fields, Range, show_number
+from mazebot.source import Map, Seq, load_file, short_repr
 
 DEFAULT_TURN_DEG = 80.0
 """A segment without an end condition ends once the robot has turned this far."""
+
+# The ranges of a scenario's numbers (docs/mock.md lists them); a file outside them is
+# rejected before the robot is built.
+READING_CM = Range(0, NOTHING_IN_RANGE_CM)  # a constant or a step's reading
+START_CM = Range(0, 10_000)  # where a ramp starts; its reading is clamped to 0..255
+PER_CM = Range(-100, 100)  # reading cm per cm driven
+STEP_S = Range(0, 86_400)  # a step's time, from the segment's start: at most a day
+ENDS_AFTER_S = Range(0, 86_400, positive=True)
+ENDS_AFTER_TURN_DEG = Range(0, 3_600, positive=True)  # at most ten full turns
 
 
 def _clamp(cm: float) -> float:
@@ -133,17 +141,17 @@ def _segment(seg: Fields, names: tuple[str, ...]) -> Segment:
             seg.problems.add(sensors.data.key_mark(name), unknown("sensor", name, names), path)
         elif reading is not None:
             readings[name] = reading
-    turn = _optional_positive(seg, "ends_after_turn_deg")
-    after = _optional_positive(seg, "ends_after_s")
+    turn = _optional(seg, "ends_after_turn_deg", ENDS_AFTER_TURN_DEG)
+    after = _optional(seg, "ends_after_s", ENDS_AFTER_S)
     if turn is None and after is None:
         turn = DEFAULT_TURN_DEG
     seg.done()
     return Segment(readings, turn, after)
 
 
-def _optional_positive(fields: Fields, key: str) -> float | None:
+def _optional(fields: Fields, key: str, within: Range) -> float | None:
     present = fields.raw(key) is not None  # marks the key as known, for did-you-mean
-    return fields.number(key, positive=True) if present else None
+    return fields.number(key, within=within) if present else None
 
 
 _READING_FORMS = "a distance in cm, {start_cm: CM, per_cm: CM} or {after_s: [[S, CM], ...]}"
@@ -151,10 +159,9 @@ _READING_FORMS = "a distance in cm, {start_cm: CM, per_cm: CM} or {after_s: [[S,
 
 def _reading(value: Any, mark: Mark, problems: Problems, path: str) -> Reading | None:
     if _is_number(value):
-        _check_cm(float(value), mark, problems, path)
-        return Constant(float(value))
+        return Constant(_reading_cm(value, mark, problems, path))
     if not isinstance(value, Map):
-        problems.add(mark, f"expected {_READING_FORMS}, got {reprlib.repr(value)}", path)
+        problems.add(mark, f"expected {_READING_FORMS}, got {short_repr(value)}", path)
         return None
     fields = Fields(value, problems, path, mark)
     if "after_s" in value and ("start_cm" in value or "per_cm" in value):
@@ -167,7 +174,10 @@ def _reading(value: Any, mark: Mark, problems: Problems, path: str) -> Reading |
     if "after_s" in value:
         reading: Reading = _steps(fields, path)
     else:
-        reading = Ramp(fields.number("start_cm", low=0), fields.number("per_cm", -1.0))
+        reading = Ramp(
+            fields.number("start_cm", within=START_CM),
+            fields.number("per_cm", -1.0, within=PER_CM),
+        )
     fields.done()
     return reading
 
@@ -182,25 +192,34 @@ def _steps(fields: Fields, path: str) -> Steps:
     steps: list[tuple[float, float]] = []
     for item, mark in items:
         if not (isinstance(item, Seq) and len(item) == 2 and all(map(_is_number, item))):
-            problems.add(mark, f"a step is [seconds, cm], got {reprlib.repr(item)}", path)
+            problems.add(mark, f"a step is [seconds, cm], got {short_repr(item)}", path)
             continue
-        time_s, cm = float(item[0]), float(item[1])
-        if time_s < 0:
-            problems.add(item.item_mark(0), f"a step time must be at least 0, got {time_s:g}", path)
+        time_s = item[0]
+        if STEP_S.problem("after_s", time_s):
+            problems.add(
+                item.item_mark(0),
+                f"a step time must be from 0 to {STEP_S.high:g} s, got {show_number(time_s)}",
+                path,
+            )
+            time_s = None
         elif steps and time_s <= steps[-1][0]:
             problems.add(
                 item.item_mark(0),
                 f"step times must rise: {time_s:g} s comes after {steps[-1][0]:g} s",
                 path,
             )
-        _check_cm(cm, item.item_mark(1), problems, path)
-        steps.append((time_s, cm))
+        cm = _reading_cm(item[1], item.item_mark(1), problems, path)
+        if time_s is not None:
+            steps.append((float(time_s), cm))
     return Steps(tuple(steps))
 
 
-def _check_cm(cm: float, mark: Mark, problems: Problems, path: str) -> None:
-    if not 0 <= cm <= NOTHING_IN_RANGE_CM:
-        problems.add(mark, f"a reading must be between 0 and 255 cm, got {cm:g}", path)
+def _reading_cm(cm: float, mark: Mark, problems: Problems, path: str) -> float:
+    """A reading in cm, 0 to 255; a bad one is reported (and read as 255)."""
+    if READING_CM.problem("reading", cm):
+        problems.add(mark, f"a reading must be between 0 and 255 cm, got {show_number(cm)}", path)
+        return NOTHING_IN_RANGE_CM
+    return float(cm)
 
 
 def _is_number(value: Any) -> bool:

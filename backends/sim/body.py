@@ -8,6 +8,7 @@ cannot pass through a wall: its velocity is never set directly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from typing import Any
@@ -15,8 +16,17 @@ from typing import Any
 import pymunk
 from mazebot.backends.sim.world import ROBOT_CATEGORY
 
+from mazebot.errors import MazebotError, Problem
 from mazebot.kinematics import Kinematics
-from mazebot.profile import RobotProfile
+from mazebot.profile import (
+    BODY_SIZE_CM,
+    FRONT_CM,
+    MASS_KG,
+    TRACK_WIDTH_CM,
+    WHEEL_DIAMETER_CM,
+    MotorModel,
+    RobotProfile,
+)
 
 G_CM_S2 = 981.0
 ROBOT_FRICTION = 0.3  # guess: plastic bumper on wood
@@ -37,12 +47,38 @@ _set_velocity = _setter(pymunk.Body.velocity)
 _set_angular_velocity = _setter(pymunk.Body.angular_velocity)
 
 
+def check_physics(profile: RobotProfile) -> None:
+    """The profile's numbers that reach pymunk, within the ranges `load_profile` checks.
+
+    A loaded profile always passes; one built or changed in code (dataclasses.replace) may
+    not, and pymunk aborts the whole process on a NaN force or mass, motors running."""
+    b = profile.body
+    tyre = next(f for f in dataclasses.fields(MotorModel) if f.name == "tyre_friction")
+    checks = (
+        (WHEEL_DIAMETER_CM, "wheels.diameter_cm", profile.wheel_diameter_cm),
+        (TRACK_WIDTH_CM, "wheels.track_width_cm", profile.track_width_cm),
+        (BODY_SIZE_CM, "body.length_cm", b.length_cm),
+        (BODY_SIZE_CM, "body.width_cm", b.width_cm),
+        (FRONT_CM, "body.front_cm", b.front_cm),
+        (MASS_KG, "body.mass_kg", b.mass_kg),
+        (tyre.metadata["range"], "motor_model.tyre_friction", profile.motor_model.tyre_friction),
+    )
+    problems = [
+        Problem(None, f"{profile.file}: {wrong}")
+        for within, key, value in checks
+        if (wrong := within.problem(key, value))
+    ]
+    if problems:
+        raise MazebotError(problems)
+
+
 class RobotBody:
     """The footprint box, its mass, and the joints that drive it."""
 
     def __init__(
         self, space: pymunk.Space, profile: RobotProfile, x: float, y: float, heading_deg: float
     ) -> None:
+        check_physics(profile)
         b = profile.body
         rear = b.front_cm - b.length_cm
         half = b.width_cm / 2.0
