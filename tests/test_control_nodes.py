@@ -214,3 +214,23 @@ def test_timeout_fails_its_child_on_the_backends_clock(
     if outcome == "failed":
         assert result.reason == "the tree failed at Main: timed out after 0.25 s"
         assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+
+
+def test_a_parallel_run_again_sends_no_stop_for_children_that_had_finished(
+    make_tree, make_mock, run_tree
+) -> None:
+    body = """
+Repeat:
+  num_cycles: 2
+  child:
+    Parallel:
+      - DriveDistance: {distance_cm: 1}
+      - DriveDistance: {distance_cm: 1}
+"""
+    robot = make_mock(OPEN)
+    result = run_tree(make_tree(tree(body)), robot, tick_s=TICK_S)
+    assert result.outcome == "escaped"
+    assert result.distance_cm == pytest.approx(2.0, abs=1e-6)  # 1 cm a cycle, each one tick
+    # the first cycle ends at 0.25 s, both drives stopping; the second starts at 0.5 s
+    speeds = [(c.time_s, c.left_deg_s != 0.0) for c in robot.commands]
+    assert [moving for t, moving in speeds if t == 0.5] == [True, True]  # no stop first

@@ -200,3 +200,42 @@ def test_a_link_lost_for_good_says_the_motors_keep_their_command(
         "(see docs/ev3.md, Safety)"
     )
     ev3.close()
+
+
+@pytest.mark.parametrize(
+    ("moment", "doing"),
+    [
+        ("before the motor is made", "looking for the large motor on outB"),
+        ("after the motor is made", "reading the left motor on outB"),
+        ("after a device error", "looking at port outB"),
+    ],
+)
+def test_a_link_lost_while_finding_the_motors_says_what_was_being_done(
+    server, paper_robot, moment, doing
+) -> None:
+    """The brick's ev3dev2 modules, with the link made to break at one moment of finding
+    the left motor (the module set is where the robot meets ev3dev2)."""
+    link = Link.open(f"127.0.0.1:{server['port']}")
+    remote = link.modules()
+    outputs = {name: str(getattr(remote.motor, name)) for name in ("OUTPUT_B", "OUTPUT_C")}
+
+    def large_motor(address: str) -> Any:
+        if moment == "before the motor is made":
+            server["kill"]()
+        if moment == "after a device error":
+            raise ValueError(f"no large motor at {address}")  # the brick says so: no loss
+        found = remote.motor.LargeMotor(address)
+        if moment == "after the motor is made":
+            server["kill"]()
+        return found
+
+    def any_motor(address: str) -> Any:
+        server["kill"]()
+        return remote.motor.Motor(address)
+
+    motor = types.SimpleNamespace(**outputs, LargeMotor=large_motor, Motor=any_motor)
+    with pytest.raises(MazebotError) as caught:
+        Ev3Robot(paper_robot, Ev3dev2Modules(motor, remote.sensor, remote.lego), link)
+    assert str(caught.value).startswith(
+        f"lost the connection to the EV3 at 127.0.0.1:{server['port']} while {doing} ("
+    )

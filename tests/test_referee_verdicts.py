@@ -41,13 +41,18 @@ def centre(maze: Maze, col: int, quarter: int, jitter_deg: float = 0.0) -> tuple
 # -- loops: the same cell, entered the same way, again and again
 
 visits = st.lists(
-    st.tuples(st.integers(1, 3), st.integers(0, 3), st.floats(-40, 40)), min_size=1, max_size=40
+    st.tuples(st.integers(1, 3), st.integers(0, 3), st.floats(-44.9, 44.9)),
+    min_size=1,
+    max_size=40,
 )
 
 
 @given(steps=visits)
 @example(steps=[(1, q, 0.0) for q in (0, 1, 1, 2, 3, 3, 0, 0)])  # four ways into cell 0
 @example(steps=[(2, 0, 0.0)] * 8)  # back and forth between 0 and 2, facing east: a loop
+@example(steps=[(2, 2, j) for j in (10.0, 10.0, -10.0, -10.0) * 2])  # west: 170 and -170
+@example(steps=[(2, 3, 0.0)] * 8)  # south
+@example(steps=[(2, 1, -44.7)] * 8)  # north, just: 45.3 degrees
 def test_a_loop_is_the_same_cell_entered_with_the_same_heading_four_times(steps) -> None:
     """Each step moves to another cell (col + delta, mod 4) and faces one of the four ways
     (+ less than 45 degrees); the referee calls a loop exactly when one (cell, heading)
@@ -203,3 +208,130 @@ def test_scraping_along_a_wall_moving_on_is_no_collision() -> None:
     for i in range(60):  # pressed for 3 s, but 2.5 cm a sample: it is getting somewhere
         assert referee.observe(i * 0.05, (30.0 + i * 2.5, 60.0, 0.0), 5.0) is None
     assert referee.contact_s == pytest.approx(3.0)
+
+
+# -- boundaries, exactly
+
+
+def pressed(referee: Referee, samples: list[tuple[float, float]], force: float = 5.0):
+    """Feed (time, x) samples pushed against a wall; the last verdict."""
+    verdict = None
+    for t, x in samples:
+        verdict = referee.observe(t, (x, 60.0, 0.0), force)
+    return verdict
+
+
+def test_moving_exactly_the_collision_travel_is_progress() -> None:
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    # pressed from 0 s; 2 cm on at 0.5 s (exactly collision_travel_cm): the clock restarts
+    samples = [(i * 0.05, 60.0 if i < 10 else 62.0) for i in range(21)]
+    assert pressed(referee, samples) is None  # 0.5 s pressed since the progress, not 1 s
+    later = pressed(referee, [(i * 0.05, 62.0) for i in range(21, 31)])
+    assert later is not None and later.outcome == "collision" and later.time_s == 1.5
+    assert later.reason.startswith("failed at 1st turn: collision (blocked by a wall for 1.0 s)")
+
+
+def test_a_collision_gives_the_push_to_a_hundredth_of_a_newton() -> None:
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    verdict = pressed(referee, [(2.0 + i * 0.05, 60.0) for i in range(21)], force=1.23456)
+    assert verdict is not None and verdict.details["force_n"] == 1.23
+    assert "(blocked by a wall for 1.0 s) at 3.00 s" in verdict.reason  # pressed since 2 s
+
+
+def test_moving_exactly_the_stuck_distance_is_progress() -> None:
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    verdict = None
+    for i in range(201):  # exactly 2 cm in exactly 10 s
+        t = i * 0.05
+        verdict = referee.observe(t, (60.0 if i < 200 else 62.0, 60.0, 0.0), 0.0)
+    assert verdict is None
+
+
+def test_a_heading_creeping_at_exactly_the_settle_rate_is_still_turning() -> None:
+    rules = Rules()
+    rate = rules.settle_rate_deg_s * rules.sample_period_s  # 0.25 degrees a sample
+    assert rate == 0.25
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    t, heading = 0.0, 0.0
+    for _ in range(200):  # 50 degrees, never slower than the settle rate: not settled
+        heading += rate
+        referee.observe(t, (60.0, 60.0 + t, heading), 0.0)
+        t += rules.sample_period_s
+    assert referee.turns == 0
+    settle(referee, t, heading)
+    assert referee.turns == 1
+
+
+@pytest.mark.parametrize(("dx", "dy"), [(-13.0, 0.0), (0.0, 13.0), (13.0, -13.0)])
+def test_a_cell_is_entered_at_exactly_its_margin(dx, dy) -> None:
+    maze = box(4, 4)
+    referee = Referee(maze, (15.0, 15.0, 0.0))
+    cx, cy = maze.cell_centre(1, 1)
+    referee.observe(0.05, (cx + dx, cy + dy, 0.0), 0.0)  # 15 - 2 cm from the centre
+    assert referee.entries == {((1, 1), 0): 1}
+
+
+def test_verdict_details_are_rounded_as_documented() -> None:
+    referee = Referee(box(2, 2), (15.0, 15.0, 0.0))
+    verdict = referee.judge_end(1.23456789, (44.12345, 50.98765, 91.2345))
+    assert verdict.details == {
+        "x_cm": 44.12,
+        "y_cm": 50.99,
+        "heading_deg": 91.2,
+        "cell": [1, 1],
+    }
+    assert verdict.time_s == 1.234568
+    assert verdict.reason.endswith(" at 1.23 s")
+
+
+def test_a_false_exit_outside_the_grid_has_no_cell() -> None:
+    goal_maze = box(2, 2)
+    goal_maze = Maze(
+        goal_maze.name,
+        goal_maze.file,
+        goal_maze.cols,
+        goal_maze.rows,
+        goal_maze.cell_cm,
+        goal_maze.wall_thickness_cm,
+        goal_maze.wall_height_cm,
+        goal_maze.walls,
+        goal_maze.start,
+        frozenset({(1, 1)}),  # the goal is a cell: outside the grid is no escape
+    )
+    referee = Referee(goal_maze, (15.0, 15.0, 0.0))
+    verdict = referee.judge_end(2.0, (-10.0, 15.0, 180.0))
+    assert verdict.outcome == "false_exit" and verdict.details["cell"] is None
+    assert "in cell None" in verdict.reason
+
+
+@pytest.mark.parametrize(
+    ("n", "text"),
+    [(1021, "1021st"), (1012, "1012th"), (2113, "2113th"), (101, "101st"), (1002, "1002nd")],
+)
+def test_ordinals_of_large_numbers(n: int, text: str) -> None:
+    from mazebot.backends.sim.referee import ordinal
+
+    assert ordinal(n) == text
+
+
+@given(n=st.integers(1, 100_000))
+def test_an_ordinal_ends_as_english_says(n: int) -> None:
+    from mazebot.backends.sim.referee import ordinal
+
+    teens = n % 100 in (11, 12, 13)
+    suffix = "th" if teens else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    assert ordinal(n) == f"{n}{suffix}"
+
+
+@given(
+    a=st.floats(-720, 720, allow_nan=False),
+    b=st.floats(-720, 720, allow_nan=False),
+)
+@example(a=170.0, b=-170.0)
+@example(a=-180.0, b=180.0)
+def test_angle_diff_is_the_shortest_signed_turn(a: float, b: float) -> None:
+    from mazebot.backends.sim.referee import angle_diff
+
+    d = angle_diff(a, b)
+    assert -180.0 <= d < 180.0
+    assert (a - b - d) / 360.0 == pytest.approx(round((a - b - d) / 360.0), abs=1e-9)

@@ -4,16 +4,28 @@ on the pymunk simulator."""
 
 from __future__ import annotations
 
+import signal
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import pytest
 from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import SimRobot
+from py_trees.common import Status
+from test_signals import SignalThenHang
 
+from mazebot import runner as runner_module
+from mazebot.compiler import CompiledTree, compile_tree
 from mazebot.kinematics import Kinematics
 from mazebot.maze import parse_maze
+from mazebot.node import Leaf
+from mazebot.node_type import NodeType
+from mazebot.registry import discover
 from mazebot.runner import Runner
-from mazebot.trace import read_trace
+from mazebot.trace import load_trace, read_trace
 
 OPEN = "segments:\n  - sensors: {}\n"
 HOLD = "KeepRunningUntilFailure: {SensorBelow: {sensor: front, cm: 1000}}"
@@ -21,6 +33,30 @@ HOLD = "KeepRunningUntilFailure: {SensorBelow: {sensor: front, cm: 1000}}"
 
 def tree(body: str) -> str:
     return "trees:\n  Main:\n" + "".join(f"    {line}\n" for line in body.strip().splitlines())
+
+
+@contextmanager
+def restored_sigint() -> Iterator[None]:
+    """Ctrl-C as Python has it by default during the test, and the suite's own after."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+@pytest.fixture
+def hanging_tree(tmp_path: Path, paper_robot: Any) -> Any:
+    """A tree of test_signals' SignalThenHang: drives, then Ctrl-C and a tick that hangs."""
+    registry = discover()
+    registry.add(NodeType.leaf(SignalThenHang, origin="tests:run_endings"))
+
+    def make(ports: str) -> CompiledTree:
+        path = tmp_path / "hang.yaml"
+        path.write_text(f"trees:\n  Main:\n    SignalThenHang: {{{ports}}}\n", encoding="utf-8")
+        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
+
+    return make
 
 
 # -- the tree's own ending, on a backend without a referee
@@ -186,3 +222,214 @@ def test_a_backend_that_knows_no_pose_writes_none(make_tree, make_mock, run_tree
     run_tree(make_tree(tree("Stop")), robot, trace=True)
     _, ticks, outcome = read_trace(tmp_path / "trace.jsonl")
     assert "pose" not in ticks[0] and outcome is not None and outcome["outcome"] == "escaped"
+
+
+# -- the runner's last stop, in the trace
+
+
+class FailsAfterTheStop(MockRobot):
+    """A mock whose link goes after the runner's stop: the clock and tachos cannot be read."""
+
+    gone = False
+
+    def stop(self) -> None:
+        super().stop()
+        self.gone = True
+
+    def now(self) -> float:
+        if self.gone:
+            raise ConnectionError("no clock")
+        return super().now()
+
+    def wheel_positions(self) -> tuple[float, float]:
+        if self.gone:
+            raise ConnectionError("no tachos")
+        return super().wheel_positions()
+
+
+def test_the_trace_ends_with_the_runners_stop(make_tree, make_mock, run_tree, tmp_path) -> None:
+    robot = make_mock(OPEN)
+    run_tree(make_tree(tree("DriveDistance: {distance_cm: 5}")), robot, trace=True)
+    stop = load_trace(tmp_path / "trace.jsonl").stop
+    assert stop is not None
+    assert stop["command"] == [0.0, 0.0] and stop["t"] == pytest.approx(robot.now(), abs=1e-4)
+    assert stop["wheels"] == pytest.approx(list(robot.wheel_positions()), abs=1e-4)
+    assert stop["pose"] == pytest.approx(list(robot.pose()), abs=1e-4)
+
+
+def test_a_stop_record_without_a_pose_where_none_is_known(
+    make_tree, make_mock, run_tree, tmp_path
+) -> None:
+    robot = make_mock(OPEN)
+    robot.pose = lambda: None  # type: ignore[method-assign]
+    run_tree(make_tree(tree("Stop")), robot, trace=True)
+    stop = load_trace(tmp_path / "trace.jsonl").stop
+    assert stop is not None and "pose" not in stop and stop["command"] == [0.0, 0.0]
+
+
+def test_a_stop_record_after_the_link_went_says_what_it_could(
+    make_tree, make_mock, run_tree, tmp_path
+) -> None:
+    robot = make_mock(OPEN)
+    robot.__class__ = FailsAfterTheStop
+    outcome = run_tree(make_tree(tree(HOLD)), robot, trace=True, tick_s=0.25, time_limit_s=0.5)
+    assert outcome.outcome == "timeout"
+    stop = load_trace(tmp_path / "trace.jsonl").stop
+    assert stop == {"command": [0.0, 0.0]}  # no time, no wheels: they could not be read
+
+
+def test_a_stop_that_failed_is_in_the_trace(make_tree, make_mock, run_tree, tmp_path) -> None:
+    robot = make_mock(OPEN)
+    robot.__class__ = StopFails
+    run_tree(make_tree(tree(HOLD)), robot, trace=True, tick_s=0.25, time_limit_s=0.5)
+    stop = load_trace(tmp_path / "trace.jsonl").stop
+    assert stop == {"t": 0.5, "failed": "ConnectionError: the stop could not be sent"}
+
+
+# -- a run cut short: the tick never returned after Ctrl-C
+
+
+def test_a_run_cut_short_gives_the_time_of_its_last_tick(
+    hanging_tree, make_mock, run_tree, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    robot = make_mock(OPEN)
+    robot.advance(10.0)  # the backend's clock does not start at 0
+    with restored_sigint():
+        outcome = run_tree(hanging_tree("at: 3, signals: 1"), robot, tick_s=0.25)
+    assert outcome.outcome == "interrupted" and outcome.ticks == 2
+    assert outcome.time_s == 0.5  # the third tick, at 0.5 s into the run, hung
+
+
+def test_a_run_cut_short_on_its_first_tick_took_no_time(
+    hanging_tree, make_mock, run_tree, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    with restored_sigint():
+        outcome = run_tree(hanging_tree("at: 1, signals: 1"), make_mock(OPEN))
+    assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
+
+
+class HangsInAdvance(MockRobot):
+    """A backend that hangs, after Ctrl-C, while the runner waits for the next tick; its
+    clock cannot be read after that."""
+
+    hung = False
+
+    def advance(self, until_s: float) -> None:
+        if until_s >= 0.5 and not self.hung:
+            self.hung = True
+            signal.raise_signal(signal.SIGINT)
+            deadline = time.monotonic() + 60.0  # the test fails, not hangs, if nothing
+            while time.monotonic() < deadline:  # cuts this short
+                pass
+        super().advance(until_s)
+
+    def now(self) -> float:
+        if self.hung:
+            raise ConnectionError("no clock")
+        return super().now()
+
+
+def test_a_run_cut_short_outside_the_tree_names_no_node(
+    make_tree, make_mock, run_tree, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    robot = make_mock(OPEN)
+    robot.__class__ = HangsInAdvance
+    with restored_sigint():
+        outcome = run_tree(make_tree(tree(HOLD)), robot, tick_s=0.25)
+    assert (outcome.outcome, outcome.judged_by) == ("interrupted", "runner")
+    assert outcome.reason == "stopped by SIGINT; the tick in progress did not return, cut short"
+    assert outcome.time_s == 0.0  # the clock could not be read: no time rather than an error
+
+
+class HaltHangs(Leaf):
+    """Drive; on its second tick send Ctrl-C (and return); when halted, hang for up to
+    10 s of wall-clock time, a node of another library that never returns from a halt."""
+
+    category = "action"
+    halt_returned: bool | None = None
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.seen = 0
+
+    def update(self) -> Status:
+        self.ctx.drive(10.0)
+        self.seen += 1
+        if self.seen == 2:
+            signal.raise_signal(signal.SIGINT)
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.halt_returned = False
+            deadline = time.monotonic() + 10.0  # the test fails, not hangs, if nothing
+            while time.monotonic() < deadline:  # cuts this short
+                pass
+            self.halt_returned = True
+
+
+def test_a_halt_that_hangs_after_ctrl_c_is_cut_short_and_the_outcome_stands(
+    make_mock, run_tree, tmp_path, paper_robot, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    registry = discover()
+    registry.add(NodeType.leaf(HaltHangs, origin="tests:run_endings"))
+    path = tmp_path / "halt.yaml"
+    path.write_text("trees:\n  Main:\n    HaltHangs\n", encoding="utf-8")
+    compiled = compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
+    robot = make_mock(OPEN)
+    with restored_sigint():
+        outcome = run_tree(compiled, robot)
+    assert (outcome.outcome, outcome.reason, outcome.ticks) == (
+        "interrupted",
+        "stopped by SIGINT",
+        2,
+    )
+    assert compiled.root.halt_returned is False  # the halt was cut short, not waited for
+    before, last = robot.commands[-2:]
+    assert before.left_deg_s > 0 and (last.left_deg_s, last.right_deg_s) == (0.0, 0.0)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_a_keyboard_interrupt_that_is_not_the_runners_goes_on_up(
+    make_tree, make_mock, run_tree
+) -> None:
+    robot = make_mock(OPEN)
+    advance = robot.advance
+
+    def interrupted_at_half_a_second(until_s: float) -> None:
+        if until_s > 0.5:
+            raise KeyboardInterrupt  # e.g. a caller's own Ctrl-C handling, in the backend
+        advance(until_s)
+
+    robot.advance = interrupted_at_half_a_second  # type: ignore[method-assign]
+    with pytest.raises(KeyboardInterrupt):
+        run_tree(make_tree(tree("DriveUntil: {below_cm: 10}")), robot, tick_s=0.25)
+    assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+
+
+class StopInterrupted(MockRobot):
+    """A mock whose stop (after it stopped) raises KeyboardInterrupt, as a caller's Ctrl-C
+    handler running there would."""
+
+    def stop(self) -> None:
+        super().stop()
+        raise KeyboardInterrupt
+
+
+def test_a_keyboard_interrupt_in_the_last_stop_goes_on_up(make_tree, make_mock, run_tree) -> None:
+    robot = make_mock(OPEN)
+    robot.__class__ = StopInterrupted
+    with pytest.raises(KeyboardInterrupt):
+        run_tree(make_tree(tree(HOLD)), robot, tick_s=0.25, time_limit_s=0.5)
+
+
+@pytest.mark.parametrize("limit", [0.0, -1.0])
+def test_a_time_limit_must_be_above_zero(make_tree, make_mock, paper_robot, limit) -> None:
+    with pytest.raises(ValueError, match=f"time_limit_s must be greater than 0, got {limit!r}"):
+        Runner(
+            make_tree(tree("Stop")), make_mock(OPEN), Kinematics.of(paper_robot), time_limit_s=limit
+        )
