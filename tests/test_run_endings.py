@@ -433,3 +433,87 @@ def test_a_time_limit_must_be_above_zero(make_tree, make_mock, paper_robot, limi
         Runner(
             make_tree(tree("Stop")), make_mock(OPEN), Kinematics.of(paper_robot), time_limit_s=limit
         )
+
+
+class HangsTwice(Leaf):
+    """Drive; on the second tick send Ctrl-C and hang; when halted, hang again (each for
+    up to 10 s of wall-clock time): both must be cut short."""
+
+    category = "action"
+    halt_returned: bool | None = None
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.seen = 0
+
+    def update(self) -> Status:
+        self.ctx.drive(10.0)
+        self.seen += 1
+        if self.seen == 2:
+            signal.raise_signal(signal.SIGINT)
+            busy(10.0)
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.halt_returned = False
+            busy(10.0)
+            self.halt_returned = True
+
+
+class SetupHangs(Leaf):
+    """Send Ctrl-C and hang while the tree is being set up, before the first tick."""
+
+    def setup(self, **kwargs: Any) -> None:
+        super().setup(**kwargs)
+        signal.raise_signal(signal.SIGINT)
+        busy(10.0)
+
+    def update(self) -> Status:
+        return Status.RUNNING
+
+
+def busy(seconds: float) -> None:
+    """Hang, as a node of another library may; the test fails, not hangs, if nothing cuts
+    this short."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        pass
+
+
+@pytest.fixture
+def with_node(tmp_path: Path, paper_robot: Any) -> Any:
+    def make(node: type[Leaf]) -> CompiledTree:
+        registry = discover()
+        registry.add(NodeType.leaf(node, origin="tests:run_endings"))
+        path = tmp_path / "node.yaml"
+        path.write_text(f"trees:\n  Main:\n    {node.__name__}\n", encoding="utf-8")
+        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
+
+    return make
+
+
+def test_a_tick_and_then_a_halt_that_hang_are_both_cut_short(
+    with_node, make_mock, run_tree, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    compiled = with_node(HangsTwice)
+    robot = make_mock(OPEN)
+    with restored_sigint():
+        outcome = run_tree(compiled, robot)
+    assert (outcome.outcome, outcome.ticks) == ("interrupted", 1)
+    assert outcome.reason.endswith("did not return, cut short in Main/HangsTwice")
+    assert compiled.root.halt_returned is False  # the second alarm cut the halt short too
+    assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_a_run_cut_short_while_setting_up_took_no_time(
+    with_node, make_mock, run_tree, monkeypatch
+) -> None:
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    robot = make_mock(OPEN)
+    robot.advance(10.0)  # the backend's clock does not start at 0
+    with restored_sigint():
+        outcome = run_tree(with_node(SetupHangs), robot)
+    assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
