@@ -124,10 +124,6 @@ stage() {
   done
   find "$work" \( -name __pycache__ -o -name .pytest_cache -o -name .hypothesis \) -prune \
     -exec rm -rf {} +
-  # Some tests read ../shared beside the checkout: mutants/tests/X.py finds $work/shared.
-  if [ -d "$root/../shared" ]; then
-    ln -s "$(cd "$root/../shared" && pwd)" "$work/shared"
-  fi
 }
 
 configure() {
