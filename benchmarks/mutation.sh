@@ -6,6 +6,7 @@
 #   benchmarks/mutation.sh                                           # every target
 #   benchmarks/mutation.sh mazebot/runner.py behaviours/motion.py   # only these
 #   benchmarks/mutation.sh --report [FILE ...]          # the last run's numbers again
+#   benchmarks/mutation.sh --resume [FILE ...]    # finish a run that was cut short
 #
 # Targets (paths in the checkout): behaviours/ (every file), mazebot/runner.py,
 # mazebot/controls.py, backends/sim/referee.py, backends/ev3/robot.py. Prints, per file
@@ -104,13 +105,13 @@ stage() {
   mkdir -p "$work"
   if [ "$rev" = worktree ]; then
     src="$root"
-    described="the working tree of $root"
+    described="staged the working tree of $root"
   else
     sha="$(git -C "$root" rev-parse --verify "$rev^{commit}")" || fail "no such commit: $rev"
     src="$work/checkout"
     mkdir -p "$src"
     git -C "$root" archive "$sha" | tar -x -C "$src"
-    described="$rev ($sha)"
+    described="staged $rev ($sha)"
   fi
   "$src/.ci/stage" "$work"
   copied=()
@@ -219,7 +220,7 @@ EOF
 run_mutmut() {
   local status
   cd "$work"
-  echo "mutation.sh: staged $described in $work; mutating ${globs[*]}"
+  echo "mutation.sh: $described in $work; mutating ${globs[*]}"
   set +e
   CI=1 "$mutmut" run --max-children "$children" 2>&1 | tr '\r' '\n' | awk '
     /^(⠋|⠙|⠹|⠸|⠼|⠴|⠦|⠧|⠇|⠏) / {
@@ -285,15 +286,21 @@ for meta in sorted(Path("mutants/mazebot").rglob("*.py.meta")):
 if not rows:
     sys.exit("mutation.sh: no mutants were made")
 print()
+def line(name, n, killed, timeout, survived):
+    rate = (killed + timeout) / n
+    verdict = "PASS" if rate >= TARGET else "MISS"
+    print(f"{name:<28} {n:>8} {killed:>7} {timeout:>8} {survived:>9} {rate:>7.1%}  {verdict}")
+    return rate
+
+
 print(f"{'file':<28} {'mutants':>8} {'killed':>7} {'timeout':>8} {'survived':>9} {'rate':>7}")
-for name, n, killed, timeout, survived in rows:
-    print(f"{name:<28} {n:>8} {killed:>7} {timeout:>8} {survived:>9} {(killed + timeout) / n:>7.1%}")
+for row in rows:
+    line(*row)
 total = [sum(r[i] for r in rows) for i in range(1, 5)]
-rate = (total[1] + total[2]) / total[0]
-print(f"{'total':<28} {total[0]:>8} {total[1]:>7} {total[2]:>8} {total[3]:>9} {rate:>7.1%}")
+rate = line("total", *total)
 print("(the rate counts a timeout, the tests hanging until mutmut's limit, as killed;")
 print(" survived counts every mutant no test failed for, also those no test ran)")
-print(f"{'PASS' if rate >= TARGET else 'MISS'}: {rate:.1%} of mutants killed (target {TARGET:.0%})")
+print(f"{'PASS' if rate >= TARGET else 'MISS'}: {rate:.1%} of mutants killed in total (target {TARGET:.0%})")
 if survivors:
     print(f"\nsurvivors ({len(survivors)}; docs/testing.md says which cannot change behaviour):")
     for name, how in sorted(survivors):
@@ -308,20 +315,29 @@ main() {
   children="${MUTMUT_MAX_CHILDREN:-2}"
   work="$(realpath -m "${MUTATION_DIR:-${TMPDIR:-/tmp}/mazebot-mutation}")"
   rev="${MUTATION_REV:-HEAD}"
-  local report_only=false
-  if [ "${1:-}" = --report ]; then
-    report_only=true
-    shift
-  fi
+  local mode=run
+  case "${1:-}" in
+    --report | --resume)
+      mode="${1#--}"
+      shift
+      ;;
+  esac
   (($#)) || set -- "${TARGETS[@]}"
   [ -x "$mutmut" ] || fail "no mutmut at $mutmut (pip install mutmut==3.8.1)"
   case "$work/" in "$root"/*) fail "MUTATION_DIR must be outside the checkout" ;; esac
   staged_globs "$@"
-  if ! $report_only; then
-    stage
-    configure
-    run_mutmut
-  fi
+  case "$mode" in
+    run)
+      stage
+      configure
+      run_mutmut
+      ;;
+    resume)  # mutmut keeps each mutant's result: it tests those not yet tested
+      [ -f "$work/mutation_plugin.py" ] || fail "no mutation run to resume in $work"
+      described="resuming the run"
+      run_mutmut
+      ;;
+  esac
   report
 }
 
