@@ -81,27 +81,29 @@ class Runner:
         """Tick until something ends the run; the outcome says what."""
         self._reset()
         with self._signals():
-            outcome: Outcome | None = None
             try:
-                try:
-                    py_trees.trees.setup(self.tree.root, ctx=self.ctx)
-                    self._write_header()
-                    outcome = self._loop()
-                except KeyboardInterrupt as interrupt:
-                    if not self._cut_short:
-                        raise  # not this runner's: a caller's Ctrl-C handler, say
-                    outcome = self._cut_short_outcome(interrupt)
+                outcome = self._run_tree()
             finally:
                 self._disarm()
                 try:
                     self._shutdown()
                 except KeyboardInterrupt:  # a hanging halt cut short, the motors stopped
-                    if outcome is None or not self._cut_short:
-                        raise
-        assert outcome is not None  # else the run raised
+                    if not self._cut_short:
+                        raise  # not this runner's; a run's own error goes on unhidden
         if self.trace:
             self.trace.write({"outcome": outcome.as_dict()})
         return outcome
+
+    def _run_tree(self) -> Outcome:
+        """Set the tree up and tick it; a tick cut short after Ctrl-C is `interrupted`."""
+        try:
+            py_trees.trees.setup(self.tree.root, ctx=self.ctx)
+            self._write_header()
+            return self._loop()
+        except KeyboardInterrupt as interrupt:
+            if not self._cut_short:
+                raise  # not this runner's: a caller's Ctrl-C handler, say
+            return self._cut_short_outcome(interrupt)
 
     def _loop(self) -> Outcome:
         robot, ctx, tick = self.robot, self.ctx, self.tree.root.tick_once
@@ -268,7 +270,7 @@ class Runner:
 
     def _arm(self) -> None:
         """Raise into the run if the tick loop has not noticed the signal in time."""
-        if self._timer_armed or not hasattr(signal, "setitimer"):
+        if not hasattr(signal, "setitimer"):
             return  # no alarms on this system: the second Ctrl-C still gets through
         if self._previous_alarm is None:
             handler = signal.signal(signal.SIGALRM, self._on_alarm)
@@ -282,7 +284,7 @@ class Runner:
             signal.setitimer(signal.ITIMER_REAL, 0)
 
     def _on_alarm(self, _signum: int, _frame: Any) -> None:
-        if self._timer_armed and not self._stopping:
+        if self._timer_armed:  # never while stopping: the timer is disarmed before
             self._timer_armed = False
             self._raise()
 

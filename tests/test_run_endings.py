@@ -517,3 +517,81 @@ def test_a_run_cut_short_while_setting_up_took_no_time(
     with restored_sigint():
         outcome = run_tree(with_node(SetupHangs), robot)
     assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
+
+
+class FailsThenHaltHangs(Leaf):
+    """Drive; on the second tick send Ctrl-C and raise an error; when halted, hang."""
+
+    category = "action"
+    halt_returned: bool | None = None
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.seen = 0
+
+    def update(self) -> Status:
+        self.ctx.drive(10.0)
+        self.seen += 1
+        if self.seen == 2:
+            signal.raise_signal(signal.SIGINT)
+            raise RuntimeError("the node broke")
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.halt_returned = False
+            busy(10.0)
+            self.halt_returned = True
+
+
+def test_an_error_then_a_halt_that_hangs_after_ctrl_c_the_error_goes_on_up(
+    with_node, make_mock, run_tree, monkeypatch
+) -> None:
+    """The halt is cut short, and the run's own error, not the runner's interrupt,
+    reaches the caller: the first fault is the one to read."""
+    monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
+    compiled = with_node(FailsThenHaltHangs)
+    robot = make_mock(OPEN)
+    with restored_sigint(), pytest.raises(RuntimeError, match="the node broke"):
+        run_tree(compiled, robot)
+    assert compiled.root.halt_returned is False
+    assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+class StraySignals(Leaf):
+    """Drive; on the second tick send Ctrl-C; note being halted."""
+
+    category = "action"
+    halted = False
+
+    def update(self) -> Status:
+        self.ctx.drive(10.0)
+        if self.status == Status.RUNNING:  # the second tick
+            signal.raise_signal(signal.SIGINT)
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        super().terminate(new_status)
+        StraySignals.halted = new_status == Status.INVALID
+
+
+def test_an_alarm_the_runner_did_not_set_does_not_cut_the_run_short(
+    with_node, make_mock, run_tree, monkeypatch
+) -> None:
+    """After Ctrl-C the runner's alarm handler stays installed until the run is over; an
+    alarm that comes when its timer is not armed (sent by someone else) is ignored."""
+    StraySignals.halted = False
+    compiled = with_node(StraySignals)
+    robot = make_mock(OPEN)
+    stop = robot.stop
+
+    def stop_then_stray_alarm() -> None:
+        stop()
+        signal.raise_signal(signal.SIGALRM)  # the runner's handler, its timer disarmed
+
+    robot.stop = stop_then_stray_alarm  # type: ignore[method-assign]
+    with restored_sigint():
+        outcome = run_tree(compiled, robot)
+    assert (outcome.outcome, outcome.reason) == ("interrupted", "stopped by SIGINT")
+    assert StraySignals.halted  # the shutdown went on to halt the tree
