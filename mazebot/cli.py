@@ -258,8 +258,18 @@ def _parser() -> argparse.ArgumentParser:
     trials.add_argument(
         "--no-progress", action="store_true", help="no progress bar on stderr (shown on a terminal)"
     )
-    trials.add_argument(
-        "--json", action="store_true", help="print every trial and the summary as JSON"
+    output = trials.add_mutually_exclusive_group()
+    output.add_argument(
+        "--json",
+        action="store_true",
+        help='print one JSON object: {"trials": [a row a trial], "summary": [one a maze]} '
+        "(docs/formats.md)",
+    )
+    output.add_argument(
+        "--jsonl",
+        action="store_true",
+        help="print one flat JSON object a line, one a trial, for pandas.read_json(lines=True); "
+        "no summary (docs/formats.md)",
     )
     trials.set_defaults(command=_trials)
 
@@ -412,6 +422,16 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
         help="override a parameter of the tree file; may be repeated (default: none)",
     )
     parser.add_argument(
+        "--model",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change one number of the robot's models after --preset, e.g. "
+        "ultrasonic.misread_probability=0; KEY is motor_model.FIELD or ultrasonic_model.FIELD "
+        "(motor. and ultrasonic. for short) as in the robot file; may be repeated "
+        "(default: none)",
+    )
+    parser.add_argument(
         "--tick-s",
         type=_seconds(*TICK_S),
         default=0.05,
@@ -490,6 +510,7 @@ def _overrides(assignments: Sequence[str]) -> dict[str, Any]:
 
 
 def _settings(args: argparse.Namespace) -> RunSettings:
+    from mazebot.profile import parse_model_overrides
     from mazebot.session import RunSettings
     from mazebot.shipped import find
 
@@ -503,6 +524,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
         preset=args.preset,
         address=args.address,
         overrides=_overrides(args.set),
+        model=parse_model_overrides(args.model),
         tick_s=args.tick_s,
         time_limit_s=args.time_limit_s,
         trace=getattr(args, "trace", None),
@@ -578,7 +600,14 @@ def run_title(settings: RunSettings) -> str:
 
 def _trials(args: argparse.Namespace) -> int:
     from mazebot.shipped import find
-    from mazebot.trials import TrialsInterrupted, format_table, run_trials, summarise, to_json
+    from mazebot.trials import (
+        TrialsInterrupted,
+        format_table,
+        run_trials,
+        summarise,
+        to_json,
+        to_jsonl,
+    )
 
     mazes = [str(find(maze, "mazes")) for maze in dict.fromkeys(args.mazes)]
     if args.n * len(mazes) > MAX_TRIALS:
@@ -604,11 +633,12 @@ def _trials(args: argparse.Namespace) -> int:
     except TrialsInterrupted as stop:
         rows, code = stop.rows, 130
     summaries = summarise(rows)
-    print(
-        to_json(rows, summaries)
-        if args.json
-        else format_table(rows, summaries, args.max_rows).rstrip()
-    )
+    if args.jsonl:
+        sys.stdout.write(to_jsonl(rows))
+    elif args.json:
+        print(to_json(rows, summaries))
+    else:
+        print(format_table(rows, summaries, args.max_rows).rstrip())
     return code
 
 

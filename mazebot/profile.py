@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
-from mazebot.errors import Mark, MazebotError, Problems, unknown
+from mazebot.errors import Mark, MazebotError, Problems, did_you_mean, unknown
 from mazebot.schema import Fields, Range
 from mazebot.source import load_file
 
@@ -110,6 +110,91 @@ class RobotProfile:
         return replace(
             self, motor_model=preset.motor_model, ultrasonic_model=preset.ultrasonic_model
         )
+
+    def with_model(self, overrides: dict[str, float]) -> RobotProfile:
+        """This profile with single model numbers changed, keyed `section.field`
+        (`motor_model.turn_slip_probability`; see MODEL_SECTIONS); checked as a file's are."""
+        models: dict[str, MotorModel | UltrasonicModel] = {
+            "motor_model": self.motor_model,
+            "ultrasonic_model": self.ultrasonic_model,
+        }
+        for key, value in overrides.items():
+            section, name = model_key(key)
+            model: Any = models[section]  # either model: mypy cannot tell the fields apart
+            models[section] = replace(model, **{name: check_model_value(key, value)})
+        ultrasonic = models["ultrasonic_model"]
+        assert isinstance(ultrasonic, UltrasonicModel)
+        if ultrasonic.min_range_cm >= ultrasonic.max_range_cm:
+            raise MazebotError(
+                f"--model: 'ultrasonic_model.min_range_cm' ({ultrasonic.min_range_cm:g}) must be "
+                f"less than 'ultrasonic_model.max_range_cm' ({ultrasonic.max_range_cm:g})"
+            )
+        return replace(self, **models)  # type: ignore[arg-type]
+
+
+MODEL_SECTIONS: dict[str, type[MotorModel] | type[UltrasonicModel]] = {
+    "motor_model": MotorModel,
+    "ultrasonic_model": UltrasonicModel,
+}
+"""The model sections of a robot file, as `--model` names them; `motor` and `ultrasonic`
+are short for them."""
+
+
+def model_keys() -> list[str]:
+    """Every key `--model` takes, `section.field` (motor_model.time_constant_s, ...)."""
+    return [f"{s}.{f.name}" for s, m in MODEL_SECTIONS.items() for f in dataclasses.fields(m)]
+
+
+def model_key(key: str) -> tuple[str, str]:
+    """(section, field) of a `--model` key; `motor.` and `ultrasonic.` are short for
+    `motor_model.` and `ultrasonic_model.`. MazebotError names the valid keys."""
+    section, _, name = key.partition(".")
+    section = section if section.endswith("_model") else section + "_model"
+    model = MODEL_SECTIONS.get(section)
+    if model is None or name not in {f.name for f in dataclasses.fields(model)}:
+        full = f"{section}.{name}"
+        raise MazebotError(
+            f"--model {key}: unknown key '{key}' (the keys are {', '.join(model_keys())}; "
+            f"motor. and ultrasonic. are short for motor_model. and ultrasonic_model.)"
+            + did_you_mean(full, model_keys())
+        )
+    return section, name
+
+
+def check_model_value(key: str, value: float) -> float:
+    """`value` for `--model` key `key`, within the field's range (a whole number where the
+    field is one); MazebotError says the range."""
+    section, name = model_key(key)
+    (f,) = [f for f in dataclasses.fields(MODEL_SECTIONS[section]) if f.name == name]
+    whole = isinstance(f.default, int)
+    bounds: Range = f.metadata["range"]
+    if whole and not float(value).is_integer():
+        raise MazebotError(
+            f"--model {key}={value:g}: '{section}.{name}' takes a whole number {bounds}"
+        )
+    if problem := bounds.problem(f"{section}.{name}", value, whole):
+        raise MazebotError(f"--model {key}={value:g}: {problem} ({bounds})")
+    return int(value) if whole else float(value)
+
+
+def parse_model_overrides(assignments: list[str]) -> dict[str, float]:
+    """--model KEY=VALUE ...: {section.field: number}, each checked (the later of two
+    assignments to one key wins)."""
+    overrides: dict[str, float] = {}
+    for text in assignments:
+        key, sep, raw = text.partition("=")
+        key = key.strip()
+        if not sep:
+            raise MazebotError(
+                f"--model {text}: expected KEY=VALUE, e.g. --model motor.turn_slip_probability=0"
+            )
+        try:
+            value = float(raw)
+        except ValueError:
+            raise MazebotError(f"--model {text}: expected a number, got {raw.strip()!r}") from None
+        section, name = model_key(key)
+        overrides[f"{section}.{name}"] = check_model_value(key, value)
+    return overrides
 
 
 Model = TypeVar("Model", MotorModel, UltrasonicModel)

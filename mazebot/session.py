@@ -9,7 +9,8 @@ from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError, Problem, RunFault
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import Outcome
-from mazebot.profile import load_profile
+from mazebot.profile import RobotProfile, load_profile
+from mazebot.provenance import provenance
 from mazebot.registry import Registry, default_registry
 from mazebot.robot import BackendOptions
 from mazebot.runner import Runner
@@ -30,6 +31,7 @@ class RunSettings:
     preset: str | None = None
     address: str | None = None
     overrides: dict[str, Any] = field(default_factory=dict)
+    model: dict[str, float] = field(default_factory=dict)  # --model: section.field -> number
     tick_s: float = 0.05
     time_limit_s: float = 300.0
     trace: str | None = None
@@ -44,6 +46,21 @@ class TraceFailed(RunFault):
         self.outcome = outcome
 
 
+def resolved_profile(settings: RunSettings) -> RobotProfile:
+    """The robot of a run: its profile, then the preset's models, then the --model numbers.
+
+    An unknown preset or a bad --model key is bad input on every backend."""
+    return load_profile(settings.robot).with_preset(settings.preset).with_model(settings.model)
+
+
+def backend_options(settings: RunSettings, profile: RobotProfile) -> BackendOptions:
+    """What the backend gets: the resolved `profile`, so no preset (it is applied already,
+    before the --model numbers)."""
+    return BackendOptions(
+        profile, settings.maze, settings.scenario, settings.seed, None, settings.address
+    )
+
+
 def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
     """Check every input, then run the tree on the backend and return the outcome.
 
@@ -51,21 +68,11 @@ def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
     in full does not end the run; TraceFailed then carries the outcome.
     """
     registry = registry or default_registry()
-    profile = load_profile(settings.robot)
-    profile.with_preset(settings.preset)  # an unknown preset is bad input on every backend
+    profile = resolved_profile(settings)
     tree = compile_tree(settings.tree, settings.overrides, profile.sensor_names, registry)
     factory = registry.backend(settings.backend)
-    options = BackendOptions(
-        profile, settings.maze, settings.scenario, settings.seed, settings.preset, settings.address
-    )
-    header = {
-        "tree": settings.tree,
-        "backend": settings.backend,
-        "maze": settings.maze,
-        "robot": settings.robot,
-        "seed": settings.seed,
-        "params": tree.params,
-    }
+    options = backend_options(settings, profile)
+    header = provenance(settings, tree.params)
     trace = TraceWriter(settings.trace) if settings.trace else None
     try:
         robot = factory(options)

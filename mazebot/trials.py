@@ -29,7 +29,7 @@ import traceback
 from collections import Counter, deque
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from multiprocessing.connection import Connection, wait
 from multiprocessing.context import SpawnContext, SpawnProcess
 from typing import Any
@@ -40,13 +40,14 @@ from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.maze import load_maze
 from mazebot.outcome import Outcome
-from mazebot.profile import load_profile
+from mazebot.provenance import provenance
 from mazebot.registry import default_registry
-from mazebot.robot import BackendOptions
-from mazebot.session import RunSettings, run
+from mazebot.session import RunSettings, backend_options, resolved_profile, run
 from mazebot.stats import Spread, wilson_interval
 
 ESCAPED = "escaped"
+REACHED_GOAL = "reached_goal"  # a maze's goal cells reached
+SUCCESSES = (ESCAPED, REACHED_GOAL)
 INTERRUPTED = "interrupted"
 ERROR = "error"  # the trial raised an exception
 HUNG = "hung"  # no result within the wall-clock limit: its worker was killed
@@ -69,22 +70,30 @@ def default_trial_timeout_s(time_limit_s: float) -> float:
 
 @dataclass(frozen=True)
 class TrialRow:
-    """One trial: the maze, its number (from 1) and seed, and how the run ended."""
+    """One trial: the maze, its number (from 1) and seed, how the run ended and why, and
+    what it takes to run it again (`provenance`, with its `command`)."""
 
     maze: str
     trial: int
     seed: int
-    outcome: str  # an Outcome name (escaped, failed, collision, ...), or error, hung, crashed
+    outcome: str  # an Outcome name (escaped, reached_goal, collision, ...), or error, hung, crashed
     reason: str
     time_s: float
-    turns: int
+    turns: int  # the tree's completed Turn actions
     distance_cm: float
-    failed_at_turn: int | None = None  # the turn the robot was working on when it failed
+    failed_at_turn: int | None = None  # the route turn (corner of the solution) of the cause
     reproduce: str | None = None  # for error, hung and crashed: the `mazebot run` command
+    cause: str | None = None  # of a failure: incomplete turn, sensor misread, ... (the sim's)
+    cause_detail: str | None = None
+    slipped_turns: int = 0
+    misreads: dict[str, int] = field(default_factory=dict)  # sensor -> misread readings
+    route_turns: int | None = None  # the turns of the maze's solution path
+    provenance: dict[str, Any] = field(default_factory=dict)  # mazebot.provenance, + command
 
     @property
-    def escaped(self) -> bool:
-        return self.outcome == ESCAPED
+    def succeeded(self) -> bool:
+        """Escaped, or reached the maze's goal."""
+        return self.outcome in SUCCESSES
 
     @property
     def faulted(self) -> bool:
@@ -105,7 +114,10 @@ class MazeSummary:
     time_s: Spread | None
     turns: Spread | None
     distance_cm: Spread | None
-    failures: dict[str, int]  # outcome name -> count, for every outcome but escaped
+    failures: dict[str, int]  # outcome name -> count, for every outcome but a success
+    outcomes: dict[str, int] = field(default_factory=dict)  # of the successes: escaped, ...
+    causes: list[CauseGroup] = field(default_factory=list)  # the cause table, Table 1's shape
+    cause_grid: dict[str, dict[str, int]] = field(default_factory=dict)  # cause -> turn -> n
 
 
 class TrialsInterrupted(KeyboardInterrupt):
@@ -117,19 +129,38 @@ class TrialsInterrupted(KeyboardInterrupt):
 
 
 @dataclass(frozen=True)
+class CauseGroup:
+    """The trials with one result, cause and route turn: a row of the cause table."""
+
+    result: str  # success, or the outcome of a failure
+    cause: str | None
+    turn: int | None  # the route turn of the cause
+    trials: list[int]
+
+    @property
+    def count(self) -> int:
+        return len(self.trials)
+
+
+@dataclass(frozen=True)
 class _Trial:
     """What a worker needs for one trial."""
 
     settings: RunSettings
     maze: str  # the label of the maze in the rows
     trial: int
+    params: dict[str, Any] = field(default_factory=dict)  # the tree's resolved parameters
+
+    def provenance(self) -> dict[str, Any]:
+        return provenance(self.settings, self.params) | {"command": replay_command(self.settings)}
 
     def row(self, outcome: Outcome) -> TrialRow:
         turn = outcome.failed_at_turn
-        if outcome.outcome in (ESCAPED, INTERRUPTED):
+        if outcome.outcome in (*SUCCESSES, INTERRUPTED):
             turn = None  # the sim's referee reports the turns done even for an escape
         elif turn is None:
             turn = outcome.turns + 1  # the referee's convention: one more than those completed
+        details = outcome.details
         return TrialRow(
             self.maze,
             self.trial,
@@ -140,6 +171,12 @@ class _Trial:
             outcome.turns,
             round(outcome.distance_cm, 1),
             turn,
+            cause=details.get("cause"),
+            cause_detail=details.get("cause_detail"),
+            slipped_turns=int(details.get("slipped_turns", 0)),
+            misreads=dict(details.get("misreads", {})),
+            route_turns=details.get("route_turns"),
+            provenance=self.provenance(),
         )
 
     def fault(self, outcome: str, message: str) -> TrialRow:
@@ -147,7 +184,17 @@ class _Trial:
         settings = self.settings
         command = replay_command(settings)
         return TrialRow(
-            self.maze, self.trial, settings.seed, outcome, message, 0.0, 0, 0.0, None, command
+            self.maze,
+            self.trial,
+            settings.seed,
+            outcome,
+            message,
+            0.0,
+            0,
+            0.0,
+            None,
+            command,
+            provenance=self.provenance(),
         )
 
     def error(self, message: str) -> TrialRow:
@@ -173,6 +220,8 @@ def replay_command(settings: RunSettings) -> str:
             args += [flag, str(value)]
     for name, value in settings.overrides.items():
         args += ["--set", f"{name}={_yaml_scalar(value)}"]
+    for key, number in settings.model.items():
+        args += ["--model", f"{key}={number!r}"]
     return shlex.join(args)
 
 
@@ -220,9 +269,14 @@ def run_trials(
     jobs = min(jobs, n * len(mazes))
     idle = [_Worker(context, trial_timeout_s) for _ in range(jobs)]  # they start up meanwhile
     try:
-        check(base, mazes)
+        params = check(base, mazes)
         trials = [
-            _Trial(replace(base, maze=maze, seed=seed + i, trace=None), _label(base, maze), i + 1)
+            _Trial(
+                replace(base, maze=maze, seed=seed + i, trace=None),
+                _label(base, maze),
+                i + 1,
+                params,
+            )
             for maze in mazes
             for i in range(n)
         ]
@@ -232,19 +286,18 @@ def run_trials(
         _stop_workers(idle)  # after bad input; _run_pool has stopped those it had
 
 
-def check(base: RunSettings, mazes: Sequence[str | None]) -> None:
+def check(base: RunSettings, mazes: Sequence[str | None]) -> dict[str, Any]:
     """Load every input as a trial would (robot, tree, backend, each maze) and raise
-    MazebotError at the first file with mistakes."""
+    MazebotError at the first file with mistakes; the tree's resolved parameters."""
     registry = default_registry()
-    profile = load_profile(base.robot)
-    profile.with_preset(base.preset)
-    compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
+    profile = resolved_profile(base)
+    tree = compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
     factory = registry.backend(base.backend)
     for maze in mazes:
         if maze is not None:
             load_maze(maze)  # also for backends that ignore the maze
-        options = BackendOptions(profile, maze, base.scenario, base.seed, base.preset, base.address)
-        factory(options).close()
+        factory(backend_options(replace(base, maze=maze), profile)).close()
+    return dict(tree.params)
 
 
 def _label(base: RunSettings, maze: str | None) -> str:
@@ -359,15 +412,7 @@ def _stop_robot(trial: _Trial) -> str:
     anew: '' or why that failed, as the end of the row's reason."""
     settings = trial.settings
     try:
-        profile = load_profile(settings.robot)
-        options = BackendOptions(
-            profile,
-            settings.maze,
-            settings.scenario,
-            settings.seed,
-            settings.preset,
-            settings.address,
-        )
+        options = backend_options(settings, resolved_profile(settings))
         robot = default_registry().backend(settings.backend)(options)
         try:
             robot.stop()
@@ -507,20 +552,20 @@ def _progress_bar(
         TextColumn("trials"),
         BarColumn(),
         MofNCompleteColumn(),
-        TextColumn("{task.fields[escaped]} escaped"),
+        TextColumn("{task.fields[succeeded]} succeeded"),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
         console=console,
         disable=not (show and console.is_terminal),
     )
     with bar:
-        task = bar.add_task("trials", total=total, escaped=0)
-        escaped = 0
+        task = bar.add_task("trials", total=total, succeeded=0)
+        succeeded = 0
 
         def advance(row: TrialRow) -> None:
-            nonlocal escaped
-            escaped += row.escaped
-            bar.update(task, advance=1, escaped=escaped)
+            nonlocal succeeded
+            succeeded += row.succeeded
+            bar.update(task, advance=1, succeeded=succeeded)
             if on_row is not None:
                 on_row(row)
 
@@ -539,8 +584,8 @@ def summarise(rows: Sequence[TrialRow]) -> list[MazeSummary]:
 
 
 def _summary(maze: str, rows: list[TrialRow]) -> MazeSummary:
-    wins = [r for r in rows if r.escaped]
-    failures = Counter(r.outcome for r in rows if not r.escaped)
+    wins = [r for r in rows if r.succeeded]
+    failures = Counter(r.outcome for r in rows if not r.succeeded)
     return MazeSummary(
         maze=maze,
         n=len(rows),
@@ -550,8 +595,51 @@ def _summary(maze: str, rows: list[TrialRow]) -> MazeSummary:
         time_s=Spread.of(r.time_s for r in wins),
         turns=Spread.of(r.turns for r in wins),
         distance_cm=Spread.of(r.distance_cm for r in wins),
-        failures=dict(sorted(failures.items(), key=lambda item: (-item[1], item[0]))),
+        failures=_by_count(failures),
+        outcomes=_by_count(Counter(r.outcome for r in wins)),
+        causes=cause_groups(rows),
+        cause_grid=cause_grid(rows),
     )
+
+
+def _by_count(counts: Counter[str]) -> dict[str, int]:
+    return dict(sorted(counts.items(), key=lambda item: (-item[1], item[0])))
+
+
+def cause_groups(rows: Sequence[TrialRow]) -> list[CauseGroup]:
+    """The trials grouped by (result, cause, route turn), in the order of their first
+    trial; every success is one group."""
+    groups: dict[tuple[str, str | None, int | None], list[int]] = {}
+    for row in rows:
+        key = ("success", None, None) if row.succeeded else _failure_key(row)
+        groups.setdefault(key, []).append(row.trial)
+    return [CauseGroup(*key, trials) for key, trials in groups.items()]
+
+
+def _failure_key(row: TrialRow) -> tuple[str, str | None, int | None]:
+    return (row.outcome, row.cause, None if row.faulted else row.failed_at_turn)
+
+
+UNTURNED = "-"
+"""The cause grid's column of failures without a route turn."""
+
+
+def cause_grid(rows: Sequence[TrialRow]) -> dict[str, dict[str, int]]:
+    """{cause: {route turn: failures}} with every turn 1 to the last one seen (or the
+    route's), '-' for failures without a turn when there are any, and 'all'. A failure
+    without a cause counts under its outcome."""
+    failed = [r for r in rows if not r.succeeded]
+    last = max([r.failed_at_turn or 0 for r in failed] + [r.route_turns or 0 for r in rows])
+    columns = [str(k) for k in range(1, last + 1)]
+    if any(r.failed_at_turn is None or r.faulted for r in failed):
+        columns.append(UNTURNED)
+    grid: dict[str, dict[str, int]] = {}
+    for row in failed:
+        line = grid.setdefault(row.cause or row.outcome, dict.fromkeys([*columns, "all"], 0))
+        turn = None if row.faulted else row.failed_at_turn
+        line[UNTURNED if turn is None else str(turn)] += 1
+        line["all"] += 1
+    return dict(sorted(grid.items(), key=lambda item: (-item[1]["all"], item[0])))
 
 
 # -- output
@@ -567,7 +655,8 @@ def format_table(
     rows: Sequence[TrialRow], summaries: Sequence[MazeSummary], max_rows: int | None = None
 ) -> str:
     """Per maze, a Markdown table in the shape of the paper's Table 1 (Trial, Result, Time,
-    Remarks) and the summary below it; `max_rows` cuts each table short."""
+    Remarks), the cause table and grid, and the summary below them; `max_rows` cuts each
+    per-trial table short."""
     sections = []
     for summary in summaries:
         trials = [r for r in rows if r.maze == summary.maze]
@@ -578,34 +667,76 @@ def format_table(
             table.append(["...", "", "", f"{len(trials) - len(shown)} more trials"])
         seeds = sorted(r.seed for r in trials)
         heading = f"### {summary.maze}" + (f" (seeds {seeds[0]} to {seeds[-1]})" if seeds else "")
-        sections.append("\n".join([heading, "", _markdown(table), "", _summary_text(summary)]))
+        parts = [heading, _markdown(table, (True, False, True, False))]
+        parts += [format_causes(summary), _summary_text(summary)]
+        sections.append("\n\n".join(part for part in parts if part))
     return "\n\n".join(sections) + "\n"
 
 
+def format_causes(summary: MazeSummary) -> str:
+    """The cause table (Trials, Result, Remarks, n) and, when trials failed, the grid of
+    causes by route turn; both Markdown."""
+    table = [["Trials", "Result", "Remarks", "n"]]
+    for group in summary.causes:
+        remarks = _group_remarks(group)
+        table.append([_trial_list(group.trials), group.result, remarks, str(group.count)])
+    parts = ["Why:", _markdown(table, (False, False, False, True))]
+    if summary.cause_grid:
+        columns = list(next(iter(summary.cause_grid.values())))
+        grid = [["cause × route turn", *columns]]  # noqa: RUF001
+        grid += [[cause, *map(str, line.values())] for cause, line in summary.cause_grid.items()]
+        parts.append(_markdown(grid, (False, *[True] * len(columns))))
+    return "\n\n".join(parts)
+
+
+def _trial_list(trials: list[int], shown: int = 3) -> str:
+    """'2, 6, 17', or '2, 6, 17 … (12)' when there are more than `shown` + 1."""
+    if len(trials) <= shown + 1:
+        return ", ".join(map(str, trials))
+    return ", ".join(map(str, trials[:shown])) + f" … ({len(trials)})"
+
+
+def _group_remarks(group: CauseGroup) -> str:
+    if group.result == "success":
+        return "-"
+    if group.result in FAULTS:
+        return "no result"
+    return _failed_at(group.turn, group.cause)
+
+
+def _failed_at(turn: int | None, cause: str | None) -> str:
+    """'failed at 2nd turn (sensor misread)', 'failed at 2nd turn', 'failed (loop)'."""
+    where = f"failed at {ordinal(turn)} turn" if turn is not None else "failed"
+    return f"{where} ({cause})" if cause else where
+
+
 def _result_word(row: TrialRow) -> str:
-    return "success" if row.escaped else row.outcome
+    return "success" if row.succeeded else row.outcome
 
 
 def _time(row: TrialRow) -> str:
-    return f"{row.time_s:.1f} s" if row.escaped else "-"
+    return f"{row.time_s:.1f} s" if row.succeeded else "-"
 
 
 def _remarks(row: TrialRow) -> str:
-    """'-' for an escape, else the reason, led by the turn it failed at: 'failed at 2nd turn: ...'
-    (a trial without a result: the reason and the command that reproduces it)."""
-    if row.escaped:
+    """'-' for a success; for a failure with a cause, as the paper's: 'failed at 2nd turn
+    (incomplete turn)'; else the reason, led by the turn it failed at (a trial without a
+    result: the reason and the command that reproduces it)."""
+    if row.succeeded:
         return "-"
     if row.reproduce is not None:
         return f"{row.reason}; reproduce: {row.reproduce}"
+    if row.cause:
+        return _failed_at(row.failed_at_turn, row.cause)
     if row.failed_at_turn is None or f"{ordinal(row.failed_at_turn)} turn" in row.reason:
         return row.reason
     return f"failed at {ordinal(row.failed_at_turn)} turn: {row.reason}"
 
 
-def _markdown(table: list[list[str]]) -> str:
+def _markdown(table: list[list[str]], right: tuple[bool, ...]) -> str:
+    """A Markdown table; the columns `right` is true for aligned to the right."""
     cells = [[c.replace("|", "\\|") for c in line] for line in table]
     widths = [max(len(line[k]) for line in cells) for k in range(len(cells[0]))]
-    right = (True, False, True, False)  # numbers and times to the right
 
     def line(values: list[str]) -> str:
         padded = (
@@ -617,14 +748,28 @@ def _markdown(table: list[list[str]]) -> str:
     return "\n".join([line(cells[0]), rule, *map(line, cells[1:])])
 
 
+def _success_words(s: MazeSummary) -> tuple[str, str]:
+    """('escaped', 'escape time'), ('reached the goal', 'time to the goal'), or for a mix
+    ('succeeded', 'time to success')."""
+    if set(s.outcomes) == {REACHED_GOAL}:
+        return "reached the goal", "time to the goal"
+    if set(s.outcomes) <= {ESCAPED}:
+        return "escaped", "escape time"
+    return "succeeded", "time to success"
+
+
 def _summary_text(s: MazeSummary) -> str:
     low, high = s.interval
     failures = ", ".join(f"{name} {count}" for name, count in s.failures.items()) or "none"
+    word, time_word = _success_words(s)
+    kinds = ""
+    if word == "succeeded":
+        kinds = " (" + ", ".join(f"{name} {count}" for name, count in s.outcomes.items()) + ")"
     return "\n".join(
         [
-            f"- escaped: {s.successes} of {s.n} ({s.success_rate:.0%}; "
+            f"- {word}: {s.successes} of {s.n}{kinds} ({s.success_rate:.0%}; "
             f"95% Wilson interval {low:.1%} to {high:.1%})",
-            f"- escape time: {_spread(s.time_s, 's')}",
+            f"- {time_word}: {_spread(s.time_s, 's')}",
             f"- turns: {_spread(s.turns, '', whole=True)}",
             f"- path length: {_spread(s.distance_cm, 'cm')}",
             f"- failures: {failures}",
@@ -633,9 +778,9 @@ def _summary_text(s: MazeSummary) -> str:
 
 
 def _spread(spread: Spread | None, unit: str, whole: bool = False) -> str:
-    """'37.2 ± 1.3 s (min 35.0 s, max 39.9 s)', over the escapes."""
+    """'37.2 ± 1.3 s (min 35.0 s, max 39.9 s)', over the successes."""
     if spread is None:
-        return "- (no escapes)"
+        return "- (no successes)"
     unit = f" {unit}" if unit else ""
     sd = f" ± {spread.sd:.1f}" if spread.sd is not None else ""
     extreme = "{:.0f}" if whole else "{:.1f}"
@@ -643,10 +788,41 @@ def _spread(spread: Spread | None, unit: str, whole: bool = False) -> str:
     return f"{spread.mean:.1f}{sd}{unit} (min {low}{unit}, max {high}{unit})"
 
 
+# -- JSON
+
+
+def _summary_dict(s: MazeSummary) -> dict[str, Any]:
+    data = asdict(s)
+    data["causes"] = [asdict(g) | {"count": g.count} for g in s.causes]
+    return data
+
+
 def to_json(rows: Sequence[TrialRow], summaries: Sequence[MazeSummary]) -> str:
-    """{"trials": [every row], "summary": [one object per maze]}."""
-    data = {"trials": [asdict(r) for r in rows], "summary": [asdict(s) for s in summaries]}
+    """{"trials": [every row], "summary": [one object per maze]} (docs/formats.md)."""
+    data = {"trials": [asdict(r) for r in rows], "summary": [_summary_dict(s) for s in summaries]}
     return json.dumps(data, indent=2)
+
+
+def flat_row(row: TrialRow) -> dict[str, Any]:
+    """A row with its objects spread into dotted keys: misreads.front, provenance.seed,
+    provenance.params.stop_cm, ... (one column each in a data frame)."""
+    flat: dict[str, Any] = {}
+
+    def spread(prefix: str, value: Any) -> None:
+        if not isinstance(value, dict):
+            flat[prefix] = value
+            return
+        for key, inner in value.items():  # an empty one leaves no column
+            spread(f"{prefix}.{key}", inner)
+
+    for key, value in asdict(row).items():
+        spread(key, value)
+    return flat
+
+
+def to_jsonl(rows: Sequence[TrialRow]) -> str:
+    """One JSON object a line, one line a trial: its `flat_row` (docs/formats.md)."""
+    return "".join(json.dumps(flat_row(r)) + "\n" for r in rows)
 
 
 def rows_from_json(text: str) -> list[TrialRow]:

@@ -312,3 +312,73 @@ def test_the_run_title_of_an_ev3() -> None:
     settings = RunSettings(tree=HILL_CLIMB, backend="ev3", address="ev3dev.local")
     assert run_title(settings) == "hill_climb.yaml on ev3 at ev3dev.local"
     assert run_title(replace(settings, address=None)) == "hill_climb.yaml on ev3"
+
+
+MOCK_TRIALS = ["trials", HILL_CLIMB, "--backend", "mock", "--no-progress", "-n", "2"]
+
+
+@pytest.mark.parametrize(
+    ("flag", "message"),
+    [
+        ("motor.slip=0", "mazebot: error: --model motor.slip: unknown key 'motor.slip' (the keys"),
+        (
+            "ultrasonic.misread_probability=2",
+            "mazebot: error: --model ultrasonic.misread_probability=2: "
+            "'ultrasonic_model.misread_probability' must be at most 1, got 2 (from 0 to 1)",
+        ),
+        ("motor.tyre_friction", "mazebot: error: --model motor.tyre_friction: expected KEY=VALUE"),
+    ],
+)
+@pytest.mark.parametrize("command", [["run", HILL_CLIMB, "--backend", "mock"], MOCK_TRIALS])
+def test_a_bad_model_flag_exits_2_naming_the_flag_and_the_key(
+    command: list[str], flag: str, message: str, capsys
+) -> None:
+    assert main([*command, "--model", flag]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith(message) and captured.out == ""
+
+
+def test_the_model_flag_is_applied_after_the_preset(monkeypatch, capsys) -> None:
+    from mazebot import session
+
+    seen = []
+    real = session.backend_options
+
+    def spy(settings, profile):  # what the backend gets
+        seen.append(profile)
+        return real(settings, profile)
+
+    monkeypatch.setattr(session, "backend_options", spy)
+    args = ["run", HILL_CLIMB, "--backend", "mock", "--preset", "paper", "--json"]
+    assert main([*args, "--model", "motor.turn_slip_probability=0"]) == 0
+    (profile,) = seen
+    assert profile.motor_model.turn_slip_probability == 0
+    assert profile.motor_model.turn_slip_fraction == 0.75  # the preset's
+    assert profile.ultrasonic_model.misread_probability == 0.07
+    assert real(RunSettings(tree=HILL_CLIMB, preset="paper"), profile).preset is None
+
+
+def test_trials_jsonl_prints_one_object_a_trial(capsys) -> None:
+    assert main([*MOCK_TRIALS, "--seed", "4", "--jsonl"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = [json.loads(line) for line in lines]
+    assert [(r["trial"], r["seed"], r["outcome"]) for r in rows] == [
+        (1, 4, "escaped"),
+        (2, 5, "escaped"),
+    ]
+    assert all(not isinstance(v, dict) for r in rows for v in r.values())  # flat
+    assert rows[1]["provenance.command"].endswith("--seed 5 --backend mock")
+
+
+def test_trials_json_and_jsonl_are_one_or_the_other(capsys) -> None:
+    with pytest.raises(SystemExit) as exit:
+        main([*MOCK_TRIALS, "--json", "--jsonl"])
+    assert exit.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_trials_prints_the_cause_table_after_the_trials(capsys) -> None:
+    assert main(MOCK_TRIALS) == 0
+    out = capsys.readouterr().out
+    assert out.index("| Trial ") < out.index("| Trials ") < out.index("- escaped: 2 of 2")
+    assert "| 1, 2   | success | -       | 2 |" in out

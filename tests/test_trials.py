@@ -18,17 +18,22 @@ import pytest
 
 import mazebot.trials as trials
 from mazebot.errors import MazebotError
+from mazebot.outcome import Outcome
 from mazebot.registry import default_registry
 from mazebot.session import RunSettings
 from mazebot.stats import Spread, wilson_interval
 from mazebot.trials import (
     TrialRow,
+    cause_grid,
+    cause_groups,
+    flat_row,
     format_table,
     ordinal,
     rows_from_json,
     run_trials,
     summarise,
     to_json,
+    to_jsonl,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -210,7 +215,7 @@ def test_the_progress_bar_counts_the_rows_from_the_workers(
     monkeypatch.setenv("TTY_INTERACTIVE", "0")  # which gets the bar once, as it ends
     run_trials(MOCK, [None], n=3, jobs=jobs, progress=True)
     err = capfd.readouterr().err
-    assert "trials" in err and "3/3" in err and "3 escaped" in err
+    assert "trials" in err and "3/3" in err and "3 succeeded" in err
 
 
 # -- statistics
@@ -330,3 +335,124 @@ def test_json_round_trip(no_wall: RunSettings) -> None:
     assert data["summary"][0]["time_s"] is None
     assert rows_from_json(text) == rows
     assert summarise(rows_from_json(text)) == summaries
+
+
+# -- why they failed
+
+
+def failure(
+    trial: int, cause: str | None, turn: int | None, outcome: str = "collision"
+) -> TrialRow:
+    return row(outcome, trial=trial, cause=cause, failed_at_turn=turn, route_turns=6, turns=turn)
+
+
+SLIP, MISREAD = "incomplete turn", "sensor misread"
+CAUSED = [
+    row(trial=1),
+    failure(2, MISREAD, 2),
+    failure(3, SLIP, 4),
+    row(trial=4),
+    *(failure(t, MISREAD, 2) for t in (6, 17, 20, 21, 30)),
+    failure(7, None, None, outcome="loop"),
+    row("hung", trial=8, reproduce="mazebot run t.yaml --seed 7"),
+]
+
+
+def test_a_row_takes_the_cause_from_the_outcome() -> None:
+    details = {"cause": SLIP, "cause_detail": "turned 23° of 90°, slipped", "slipped_turns": 2}
+    details |= {"misreads": {"front": 3}, "route_turns": 6, "faults": [{"kind": "slip"}]}
+    outcome = Outcome("collision", "failed at 2nd turn: ...", 12.3, 246, 3, 150.0, "referee", 2)
+    outcome.details = details
+    trial = trials._Trial(RunSettings(tree=TREE, seed=4, preset="paper"), "m", 5, {"stop_cm": 10})
+    got = trial.row(outcome)
+    assert (got.cause, got.cause_detail, got.failed_at_turn) == (SLIP, details["cause_detail"], 2)
+    assert (got.turns, got.slipped_turns, got.misreads, got.route_turns) == (3, 2, {"front": 3}, 6)
+    assert got.provenance["seed"] == 4 and got.provenance["params"] == {"stop_cm": 10}
+    assert got.provenance["command"] == f"mazebot run {TREE} --seed 4 --preset paper"
+
+
+def test_a_goal_reached_is_a_success() -> None:
+    rows = [row("reached_goal", trial=1), row("reached_goal", trial=2), failure(3, SLIP, 1)]
+    (summary,) = summarise(rows)
+    assert (summary.successes, summary.failures) == (2, {"collision": 1})
+    text = format_table(rows, [summary])
+    assert "- reached the goal: 2 of 3" in text and "- time to the goal: 30.0" in text
+    assert "|     1 | success " in text and "|     2 | success " in text
+    (mixed,) = summarise([*rows, row(trial=4)])
+    assert "- succeeded: 3 of 4 (reached_goal 2, escaped 1) (75%" in format_table(rows, [mixed])
+
+
+def test_remarks_name_the_route_turn_and_the_cause_as_table_1_does() -> None:
+    lines = format_table(CAUSED, summarise(CAUSED)).splitlines()
+    (second,) = [ln for ln in lines if ln.startswith("|     2 |")]
+    assert second.split("|")[4].strip() == "failed at 2nd turn (sensor misread)"
+    (third,) = [ln for ln in lines if ln.startswith("|     3 |")]
+    assert third.split("|")[4].strip() == "failed at 4th turn (incomplete turn)"
+
+
+def test_the_cause_table_groups_trials_by_result_cause_and_route_turn() -> None:
+    groups = cause_groups(CAUSED)
+    assert [(g.result, g.cause, g.turn, g.trials) for g in groups] == [
+        ("success", None, None, [1, 4]),
+        ("collision", MISREAD, 2, [2, 6, 17, 20, 21, 30]),
+        ("collision", SLIP, 4, [3]),
+        ("loop", None, None, [7]),
+        ("hung", None, None, [8]),
+    ]
+    text = format_table(CAUSED, summarise(CAUSED))
+    cells = [[c.strip() for c in ln.split("|")[1:-1]] for ln in text.splitlines()]
+    assert ["Trials", "Result", "Remarks", "n"] in cells
+    assert ["1, 4", "success", "-", "2"] in cells
+    assert ["2, 6, 17 … (6)", "collision", "failed at 2nd turn (sensor misread)", "6"] in cells
+    assert ["3", "collision", "failed at 4th turn (incomplete turn)", "1"] in cells
+    assert ["7", "loop", "failed", "1"] in cells and ["8", "hung", "no result", "1"] in cells
+
+
+def test_the_cause_grid_counts_each_cause_at_each_route_turn() -> None:
+    grid = cause_grid(CAUSED)
+    columns = ["1", "2", "3", "4", "5", "6", "-", "all"]
+    assert list(grid) == [MISREAD, "hung", SLIP, "loop"]  # most failures first
+    assert all(list(line) == columns for line in grid.values())
+    assert grid[MISREAD] == dict.fromkeys(columns, 0) | {"2": 6, "all": 6}
+    assert grid[SLIP]["4"] == 1 and grid["loop"]["-"] == 1 and grid["hung"]["-"] == 1
+    text = format_table(CAUSED, summarise(CAUSED))
+    cells = [[c.strip() for c in ln.split("|")[1:-1]] for ln in text.splitlines()]
+    assert ["cause × route turn", *columns] in cells  # noqa: RUF001
+    assert [MISREAD, "0", "6", "0", "0", "0", "0", "0", "6"] in cells
+    assert cause_grid([row(), row(trial=2)]) == {}  # nothing failed: no grid
+
+
+def test_the_summary_carries_the_cause_table_in_json() -> None:
+    data = json.loads(to_json(CAUSED, summarise(CAUSED)))
+    (summary,) = data["summary"]
+    assert summary["causes"][1] == {
+        "result": "collision",
+        "cause": MISREAD,
+        "turn": 2,
+        "trials": [2, 6, 17, 20, 21, 30],
+        "count": 6,
+    }
+    assert summary["cause_grid"][SLIP]["4"] == 1
+
+
+def test_jsonl_is_one_flat_row_a_trial_that_pandas_loads(tmp_path: Path) -> None:
+    pandas = pytest.importorskip("pandas")  # in the dev extra
+    rows = run_trials(MOCK, [None], n=3, seed=2, progress=False)
+    rows.append(replace(failure(4, MISREAD, 2), misreads={"left": 2}, provenance={"seed": 5}))
+    path = tmp_path / "trials.jsonl"
+    path.write_text(to_jsonl(rows), encoding="utf-8")
+    assert [json.loads(line)["trial"] for line in path.read_text().splitlines()] == [1, 2, 3, 4]
+    frame = pandas.read_json(path, lines=True)
+    assert list(frame["trial"]) == [1, 2, 3, 4] and len(frame) == 4
+    assert list(frame["outcome"]) == ["escaped"] * 3 + ["collision"]
+    assert list(frame["provenance.seed"]) == [2, 3, 4, 5]
+    assert frame["provenance.versions.pymunk"][0] == rows[0].provenance["versions"]["pymunk"]
+    assert frame["misreads.left"][3] == 2 and frame["cause"][3] == MISREAD
+    assert flat_row(rows[0])["provenance.params.stop_cm"] == 10
+
+
+def test_json_trials_load_as_a_data_frame() -> None:
+    pandas = pytest.importorskip("pandas")
+    frame = pandas.DataFrame(json.loads(to_json(CAUSED, summarise(CAUSED)))["trials"])
+    assert list(frame["trial"]) == [r.trial for r in CAUSED]
+    assert frame["cause"].tolist()[1:3] == [MISREAD, SLIP]
