@@ -1,8 +1,9 @@
 """GIF animations of a run from its trace, drawn straight with Pillow (no matplotlib).
 
 Each frame shows the maze, the path so far, the robot's footprint at its pose, its sensor
-rays with their readings, and a caption with the time and the tree's running leaf. The
-last frame shows the outcome and is held for HOLD_LAST_MS.
+rays with their readings, the faults so far (incomplete turns, sensor misreads) where they
+happened, and a caption with the time and the tree's running leaf. The last frame shows the
+outcome and is held for HOLD_LAST_MS.
 """
 
 from __future__ import annotations
@@ -18,15 +19,20 @@ from mazebot.errors import MazebotError
 from mazebot.maze import Maze
 from mazebot.plot import (
     FAILED_COLOUR,
+    FAULT_STYLES,
     GOAL_COLOUR,
+    OTHER_FAULT,
     WALL_COLOUR,
+    Fault,
     Run,
+    faults,
     footprint,
     goal_cells,
     load_run,
     outcome_text,
     sensor_colour,
     sensor_rays,
+    succeeded,
     to_world,
     wall_polygon,
     world_bounds,
@@ -40,6 +46,8 @@ HOLD_LAST_MS = 2000
 PATH_COLOUR = "#756bb1"
 GOAL_SHADE = "#d5ecd5"
 ROBOT_COLOURS = ("#9ecae1", "#08306b")
+FAULT_PX = 7
+"""Half the size of a fault's marker, in pixels."""
 FontType = ImageFont.FreeTypeFont | ImageFont.ImageFont
 
 
@@ -68,9 +76,13 @@ def animate_run(
     are read from the paths in the trace's header unless given; a trace without poses (the
     mock or EV3 backend) raises MazebotError.
     """
+    save_gif(load_run(trace_path, maze, profile), out_path, fps, every_s)
+
+
+def save_gif(run: Run, out_path: str | Path, fps: float = 10, every_s: float = 0.2) -> None:
+    """Write the GIF of a run that is read already (see `animate_run`)."""
     if fps <= 0 or every_s <= 0:
         raise MazebotError(f"fps and every_s must be greater than 0, got {fps:g} and {every_s:g}")
-    run = load_run(trace_path, maze, profile)
     frames = render_frames(run, every_s)
     durations = [round(1000 / fps)] * (len(frames) - 1) + [HOLD_LAST_MS]
     try:
@@ -119,6 +131,7 @@ def render_frames(run: Run, every_s: float) -> list[Image.Image]:
     width = max(2, round(0.8 * px.scale))
     frames: list[Image.Image] = []
     drawn = 0
+    found = faults(run)  # each is drawn from the frame of its time on
     for n, i in enumerate(chosen):
         if i > drawn:  # the trail grows by the path since the last frame
             points = [px(p[:2]) for p in poses[drawn : i + 1]]
@@ -127,6 +140,9 @@ def render_frames(run: Run, every_s: float) -> list[Image.Image]:
         frame = trail.copy()
         draw = ImageDraw.Draw(frame)
         _robot(draw, run, i, px)
+        for fault in found:  # over the robot too: a fault happens where the robot is
+            if fault.t <= times[i] + 1e-9:
+                _fault(draw, fault, px)
         _caption(draw, run, i, n == len(chosen) - 1, px.size, font)
         frames.append(frame)
     palette = _palette(run)
@@ -136,6 +152,7 @@ def render_frames(run: Run, every_s: float) -> list[Image.Image]:
 def _palette(run: Run) -> Image.Image:
     """One palette for every frame: the colours drawn, their blends into white, greys."""
     drawn = [WALL_COLOUR, GOAL_COLOUR, GOAL_SHADE, FAILED_COLOUR, PATH_COLOUR, *ROBOT_COLOURS]
+    drawn += [colour for _, colour in (*FAULT_STYLES.values(), OTHER_FAULT)]
     drawn += [sensor_colour(name, k) for k, name in enumerate(run.profile.sensors)]
     colours = {(v, v, v) for v in range(0, 256, 17)}
     for colour in drawn:
@@ -199,6 +216,20 @@ def _robot(draw: ImageDraw.ImageDraw, run: Run, i: int, px: Pixels) -> None:
     )
 
 
+def _fault(draw: ImageDraw.ImageDraw, fault: Fault, px: Pixels) -> None:
+    """A fault's marker at its place: a cross, a diamond, or a dot, as in the plot."""
+    marker, colour = fault.style
+    x, y = px(fault.place)
+    r = FAULT_PX
+    if marker == "X":
+        draw.line([(x - r, y - r), (x + r, y + r)], fill=colour, width=4)
+        draw.line([(x - r, y + r), (x + r, y - r)], fill=colour, width=4)
+    elif marker == "D":
+        draw.polygon([(x, y - r), (x + r, y), (x, y + r), (x - r, y)], fill=colour)
+    else:
+        draw.ellipse([x - r, y - r, x + r, y + r], fill=colour)
+
+
 def _dashed(
     draw: ImageDraw.ImageDraw, a: tuple[float, float], b: tuple[float, float], colour: str
 ) -> None:
@@ -219,8 +250,7 @@ def _caption(
     tick = run.ticks[i]
     top = size[1] + 6
     if last and run.outcome is not None:
-        escaped = run.outcome.get("outcome") == "escaped"
-        colour = GOAL_COLOUR if escaped else FAILED_COLOUR
+        colour = GOAL_COLOUR if succeeded(run) else FAILED_COLOUR
         draw.text((6, top), outcome_text(run), fill=colour, font=font)
     else:
         draw.text(

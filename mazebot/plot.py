@@ -1,5 +1,6 @@
 """Plots of a run from its trace: the maze, the path coloured by time, the sensor rays at
-each decision, the turns numbered, the start and final footprints, the outcome in the title.
+each decision, the turns numbered, the faults (incomplete turns, sensor misreads) where they
+happened, the start and final footprints, the outcome and its cause in the title.
 
 The geometry helpers here (walls, footprints, sensor rays, decision points) also serve
 `mazebot.animate`. Matplotlib runs on its Agg canvas only: no pyplot, no global state.
@@ -14,7 +15,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from mazebot.errors import MazebotError
+from mazebot.errors import MazebotError, Problem
 from mazebot.maze import Maze, Wall, load_maze
 from mazebot.profile import Body, RobotProfile, load_profile
 from mazebot.robot import NOTHING_IN_RANGE_CM
@@ -42,6 +43,13 @@ OTHER_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf")
 WALL_COLOUR = "#222222"
 GOAL_COLOUR = "#2ca02c"
 FAILED_COLOUR = "#d62728"
+SUCCESSES = {"escaped": "escaped", "reached_goal": "reached the goal"}
+"""The outcomes that are a success, and how a title says them."""
+FAULT_STYLES = {"incomplete turn": ("X", "#e6550d"), "sensor misread": ("D", "#6a3d9a")}
+"""The marker and colour of each kind of fault; a kind not listed is drawn as OTHER_FAULT."""
+OTHER_FAULT = ("o", "#7f7f7f")
+LISTED_TURNS = 3
+"""A turn label lists up to this many numbers ("3, 5, 9"); more are "3-114"."""
 
 
 @dataclass(frozen=True)
@@ -64,6 +72,21 @@ class Run:
 
 
 @dataclass(frozen=True)
+class Fault:
+    """A fault of the run (from the outcome's details): what kind, when, where, and what."""
+
+    kind: str
+    t: float
+    place: Point
+    what: str
+
+    @property
+    def style(self) -> tuple[str, str]:
+        """(matplotlib marker, colour)."""
+        return FAULT_STYLES.get(self.kind, OTHER_FAULT)
+
+
+@dataclass(frozen=True)
 class Ray:
     """One sensor's reading drawn in the world: from its mount along its heading."""
 
@@ -81,10 +104,11 @@ def load_run(
     trace_path: str | Path, maze: Maze | None = None, profile: RobotProfile | None = None
 ) -> Run:
     """Read a trace; the maze and robot profile come from its header unless given."""
-    try:
-        header, ticks, outcome = read_trace(trace_path)
-    except (ValueError, TypeError) as exc:
-        raise MazebotError(f"{trace_path}: not a mazebot trace ({exc})") from None
+    header, ticks, outcome = read_trace(trace_path)
+    if not isinstance(header, dict) or not isinstance(outcome, dict | None):
+        raise MazebotError(
+            f"{trace_path}: not a mazebot trace (its header or outcome is no object)"
+        )
     if not ticks:
         raise MazebotError(f"{trace_path}: the trace has no ticks")
     if not all("pose" in tick for tick in ticks):
@@ -94,10 +118,22 @@ def load_run(
         )
     if maze is None:
         maze_file = header.get("maze") or (DEFAULT_MAZE if header.get("backend") == "sim" else None)
-        maze = load_maze(find(maze_file, "mazes")) if maze_file else None
+        maze = _from_header(trace_path, "maze", maze_file, load_maze, "mazes")
     if profile is None:
-        profile = load_profile(find(header.get("robot") or DEFAULT_ROBOT, "robots"))
+        robot_file = header.get("robot") or DEFAULT_ROBOT
+        profile = _from_header(trace_path, "robot", robot_file, load_profile, "robots")
     return Run(header, ticks, outcome, maze, profile)
+
+
+def _from_header(trace_path: str | Path, what: str, name: Any, load: Any, kind: str) -> Any:
+    """The maze or robot a trace's header names, loaded; an error says the trace needs it."""
+    if not name:
+        return None
+    try:
+        return load(find(str(name), kind))
+    except MazebotError as error:
+        needs = Problem(None, f"{trace_path}: cannot draw it without the {what} its header names")
+        raise MazebotError([needs, *error.problems]) from None
 
 
 # -- what happened when
@@ -196,6 +232,24 @@ def world_bounds(run: Run) -> tuple[float, float, float, float]:
     return min(xs) - reach, min(ys) - reach, max(xs) + reach, max(ys) + reach
 
 
+def faults(run: Run) -> list[Fault]:
+    """The faults of the outcome's details, in time order; those without a place are left out."""
+    details = (run.outcome or {}).get("details") or {}
+    found = []
+    for fault in details.get("faults") or []:
+        try:
+            place = (float(fault["x_cm"]), float(fault["y_cm"]))
+            t = float(fault.get("t", 0.0))
+        except (KeyError, TypeError, ValueError, AttributeError):
+            continue
+        found.append(Fault(str(fault.get("kind", "fault")), t, place, str(fault.get("what", ""))))
+    return sorted(found, key=lambda f: f.t)
+
+
+def succeeded(run: Run) -> bool:
+    return run.outcome is not None and run.outcome.get("outcome") in SUCCESSES
+
+
 def sensor_colour(name: str, order: int) -> str:
     return SENSOR_COLOURS.get(name, OTHER_COLOURS[order % len(OTHER_COLOURS)])
 
@@ -212,18 +266,28 @@ def summary(run: Run) -> str:
 
 
 def outcome_text(run: Run) -> str:
-    """'escaped in 37.2 s, 6 turns', 'collision at turn 2', 'timeout after 300.0 s, 4 turns'."""
+    """'escaped in 37.2 s, 6 turns', 'collision at 2nd turn: incomplete turn (12.3 s)',
+    'timeout after 300.0 s, 4 turns'."""
     o = run.outcome
     if o is None:
         return f"no outcome (the trace ends at {run.ticks[-1]['t']:.1f} s)"
-    turns = o.get("turns", 0)
+    turns = int(o.get("turns") or 0)
     counted = f"{turns} turn{'' if turns == 1 else 's'}"
     time_s = float(o.get("time_s", run.ticks[-1]["t"]))
-    if o["outcome"] == "escaped":
-        return f"escaped in {time_s:.1f} s, {counted}"
+    kind = str(o.get("outcome", "unknown"))
+    if kind in SUCCESSES:
+        return f"{SUCCESSES[kind]} in {time_s:.1f} s, {counted}"
+    said = kind.replace("_", " ")
+    cause = (o.get("details") or {}).get("cause")
+    why = f": {cause}" if cause and cause != said else ""
     if o.get("failed_at_turn"):
-        return f"{o['outcome']} at turn {o['failed_at_turn']} ({time_s:.1f} s)"
-    return f"{o['outcome']} after {time_s:.1f} s, {counted}"
+        return f"{said} at {_ordinal(int(o['failed_at_turn']))} turn{why} ({time_s:.1f} s)"
+    return f"{said} after {time_s:.1f} s, {counted}{why}"
+
+
+def _ordinal(n: int) -> str:
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 # -- the plot
@@ -233,10 +297,14 @@ def run_figure(
     trace_path: str | Path, maze: Maze | None = None, profile: RobotProfile | None = None
 ) -> Figure:
     """The plot of a run as a matplotlib Figure on an Agg canvas (see `plot_run`)."""
+    return figure(load_run(trace_path, maze, profile))
+
+
+def figure(run: Run) -> Figure:
+    """The plot of a run that is read already."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    run = load_run(trace_path, maze, profile)
     x0, y0, x1, y1 = world_bounds(run)
     fig = Figure(figsize=_figure_size((x1 - x0) / (y1 - y0)), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)
@@ -249,6 +317,7 @@ def run_figure(
     fig.colorbar(_draw_path(ax, run), ax=ax, label="time (s)", shrink=0.6)
     handles += _draw_rays(ax, run)
     _draw_turns(ax, run)
+    handles += _draw_faults(ax, run)
     handles += _draw_robots(ax, run)
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     return fig
@@ -306,17 +375,25 @@ def _draw_rays(ax: Axes, run: Run) -> list[Artist]:
     ]
 
 
-def turn_labels(run: Run, near_cm: float = 5.0) -> list[tuple[Point, str]]:
-    """Where each turn started and its number (1, 2, 3...); turns that start within near_cm
-    of the one before share a label: '2, 3'."""
-    labels: list[tuple[Point, list[int]]] = []
+def turn_labels(run: Run, near_cm: float = 8.0) -> list[tuple[Point, str]]:
+    """Where the turns started and their numbers (1, 2, 3...). A turn that starts within
+    near_cm of an earlier label joins it: '2, 3', or '3-114' for a pile of them."""
+    groups: list[tuple[Point, list[int]]] = []
     for number, i in enumerate(turn_starts(run.header, run.ticks), start=1):
         place = run.poses[i][:2]
-        if labels and math.dist(labels[-1][0], place) < near_cm:
-            labels[-1][1].append(number)
+        near = next((g for g in groups if math.dist(g[0], place) < near_cm), None)
+        if near is None:
+            groups.append((place, [number]))
         else:
-            labels.append((place, [number]))
-    return [(place, ", ".join(map(str, numbers))) for place, numbers in labels]
+            near[1].append(number)
+    return [(place, label_text(numbers)) for place, numbers in groups]
+
+
+def label_text(numbers: Sequence[int]) -> str:
+    """'3', '3, 5, 9', or the first and the last of more than LISTED_TURNS: '3-114'."""
+    if len(numbers) <= LISTED_TURNS:
+        return ", ".join(map(str, numbers))
+    return f"{numbers[0]}-{numbers[-1]}"
 
 
 def _draw_turns(ax: Axes, run: Run) -> None:
@@ -341,13 +418,29 @@ def _draw_turns(ax: Axes, run: Run) -> None:
         )
 
 
+def _draw_faults(ax: Axes, run: Run) -> list[Artist]:
+    """Each fault where it happened, one marker a fault, one legend entry a kind."""
+    by_kind: dict[str, list[Fault]] = {}
+    for fault in faults(run):
+        by_kind.setdefault(fault.kind, []).append(fault)
+    handles: list[Artist] = []
+    for kind, found in by_kind.items():
+        marker, colour = found[0].style
+        xs, ys = [f.place[0] for f in found], [f.place[1] for f in found]
+        (line,) = ax.plot(
+            xs, ys, ls="none", marker=marker, ms=9, mfc=colour, mec="white", mew=1.0, zorder=7
+        )
+        line.set_label(kind)
+        handles.append(line)
+    return handles
+
+
 def _draw_robots(ax: Axes, run: Run) -> list[Artist]:
-    """The footprint at the start (dashed) and at the end (green if escaped, else red)."""
+    """The footprint at the start (dashed) and at the end (green on a success, else red)."""
     from matplotlib.patches import Polygon
 
     body, poses = run.profile.body, run.poses
-    escaped = run.outcome is not None and run.outcome.get("outcome") == "escaped"
-    colour = GOAL_COLOUR if escaped else FAILED_COLOUR
+    colour = GOAL_COLOUR if succeeded(run) else FAILED_COLOUR
     start = Polygon(footprint(poses[0], body), fill=False, ec="#555555", ls="--", label="start")
     end = Polygon(footprint(poses[-1], body), fc=colour, alpha=0.55, ec=colour, label="final pose")
     for pose, patch in ((poses[0], start), (poses[-1], end)):
@@ -367,6 +460,24 @@ def _figure_size(aspect: float, box_in: tuple[float, float] = (12.0, 9.0)) -> tu
     return max(width + extra_w, 5.0), max(width / aspect + extra_h, 4.0)
 
 
+def picture_types() -> list[str]:
+    """The suffixes (without the dot) a plot can be saved as: png, svg, pdf, ..."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return sorted(FigureCanvasAgg.get_supported_filetypes())
+
+
+def check_picture_type(out_path: str | Path) -> None:
+    """Refuse a file name whose suffix is no picture type, before anything is drawn."""
+    suffix = Path(out_path).suffix.lstrip(".").lower()
+    supported = picture_types()
+    if suffix not in supported:
+        raise MazebotError(
+            f"{out_path}: unknown picture type '.{suffix}' "
+            f"(expected one of: {', '.join('.' + s for s in supported)})"
+        )
+
+
 def plot_run(
     trace_path: str | Path,
     out_path: str | Path,
@@ -378,14 +489,13 @@ def plot_run(
     The maze and robot profile are read from the paths in the trace's header unless given.
     A trace without poses (the mock or EV3 backend) raises MazebotError.
     """
-    fig = run_figure(trace_path, maze, profile)
-    suffix = Path(out_path).suffix.lstrip(".").lower()
-    supported = fig.canvas.get_supported_filetypes()
-    if suffix not in supported:
-        raise MazebotError(
-            f"{out_path}: unknown picture type '.{suffix}' "
-            f"(expected one of: {', '.join('.' + s for s in sorted(supported))})"
-        )
+    save_plot(load_run(trace_path, maze, profile), out_path)
+
+
+def save_plot(run: Run, out_path: str | Path) -> None:
+    """Draw a run that is read already to an image file."""
+    check_picture_type(out_path)
+    fig = figure(run)
     try:
         fig.savefig(out_path, dpi=fig.dpi)
     except OSError as exc:

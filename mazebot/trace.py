@@ -8,18 +8,23 @@ shows the motors stopped; or what went wrong when stopping them failed), and las
 outcome. A run cut short by an error has no outcome line.
 
 A trace that cannot be written (a full disk, `--trace /dev/full`) does not end the run:
-the writer stops writing and keeps the error in `TraceWriter.error` for the caller.
+the writer stops writing and keeps the error in `TraceWriter.error` for the caller. Only a
+regular file is read back (a FIFO or a device is refused before it is opened), and a line
+that is not a JSON object is an error at its line.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import stat
 from collections.abc import Iterator
 from contextlib import suppress
 from pathlib import Path
 from typing import IO, Any, NamedTuple
 
-from mazebot.errors import MazebotError
+from mazebot.errors import Mark, MazebotError
+from mazebot.source import _not_regular
 
 STATUS_LETTERS = {"SUCCESS": "S", "FAILURE": "F", "RUNNING": "R", "INVALID": "-"}
 
@@ -80,13 +85,14 @@ class Trace(NamedTuple):
 
 
 def load_trace(path: str | Path) -> Trace:
-    """Every record of a trace file, by kind."""
+    """Every record of a trace file, by kind; a line that is not a JSON object is an
+    error at its file:line:column."""
     header: dict[str, Any] = {}
     ticks: list[dict[str, Any]] = []
     stop: dict[str, Any] | None = None
     outcome: dict[str, Any] | None = None
-    for line in _lines(path):
-        record = json.loads(line)
+    for number, line in _lines(path):
+        record = _record(path, number, line)
         if "header" in record:
             header = record["header"]
         elif "stop" in record:
@@ -106,9 +112,41 @@ def read_trace(
     return trace.header, trace.ticks, trace.outcome
 
 
-def _lines(path: str | Path) -> Iterator[str]:
+def _record(path: str | Path, number: int, line: bytes) -> dict[str, Any]:
+    """One line's JSON object."""
+    where = Mark(str(path), number, 1)
     try:
-        with open(path, encoding="utf-8") as file:
-            yield from (line for line in file if line.strip())
-    except OSError as exc:
-        raise MazebotError(f"{path}: cannot read the trace: {exc.strerror}") from None
+        record = json.loads(line.rstrip(b"\r\n").decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise MazebotError.at(
+            where, f"not a mazebot trace: not UTF-8 text ({exc.reason})"
+        ) from None
+    except json.JSONDecodeError as exc:
+        where = Mark(str(path), number, exc.colno)
+        raise MazebotError.at(where, f"not a mazebot trace: not JSON ({exc.msg})") from None
+    except RecursionError:
+        raise MazebotError.at(where, "not a mazebot trace: JSON nested too deeply") from None
+    if not isinstance(record, dict):
+        kind = type(record).__name__
+        raise MazebotError.at(where, f"not a mazebot trace: a {kind}, not a JSON object")
+    return record
+
+
+def _lines(path: str | Path) -> Iterator[tuple[int, bytes]]:
+    """(line number, line) of each line that is not blank, from a regular file only: a
+    FIFO or a device is refused before it is opened, and the file opens without blocking."""
+    try:
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):
+            raise MazebotError(f"{path}: cannot read the trace: {_not_regular(mode)}")
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+        with os.fdopen(fd, "rb") as file:
+            mode = os.fstat(file.fileno()).st_mode
+            if not stat.S_ISREG(mode):  # swapped since the first look
+                raise MazebotError(f"{path}: cannot read the trace: {_not_regular(mode)}")
+            yield from ((n, line) for n, line in enumerate(file, start=1) if line.strip())
+    except FileNotFoundError:
+        raise MazebotError(f"{path}: no such trace file") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the name
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise MazebotError(f"{path}: cannot read the trace: {reason}") from None

@@ -12,10 +12,18 @@ import pytest
 from matplotlib.collections import LineCollection
 from PIL import Image
 
-from mazebot.animate import HOLD_LAST_MS, Pixels, animate_run, frame_ticks
+from mazebot.animate import FAULT_PX, HOLD_LAST_MS, Pixels, animate_run, frame_ticks
 from mazebot.errors import MazebotError
 from mazebot.maze import Maze, load_maze
-from mazebot.plot import decision_points, load_run, plot_run, run_figure, turn_starts
+from mazebot.plot import (
+    FAULT_STYLES,
+    decision_points,
+    load_run,
+    plot_run,
+    run_figure,
+    turn_starts,
+    world_bounds,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER_MAZE = ROOT / "mazes" / "paper.yaml"
@@ -120,6 +128,33 @@ def route_trace(tmp_path: Path, paper: Maze) -> Path:
     return write_trace(tmp_path / "run.jsonl", ticks, escaped(ticks))
 
 
+def fault(kind: str, t: float, x_cm: float, y_cm: float, route_turn: int = 1) -> dict[str, Any]:
+    """A fault as the simulator's outcome lists it in details["faults"]."""
+    what = "turned 23° of 90° (slipped)" if kind == "incomplete turn" else "left read 255 cm"
+    return {
+        "kind": kind,
+        "t": t,
+        "route_turn": route_turn,
+        "x_cm": x_cm,
+        "y_cm": y_cm,
+        "what": what,
+    }
+
+
+FAULTS = [
+    fault("sensor misread", 1.5, 45.0, 15.0),
+    fault("incomplete turn", 3.0, 75.0, 45.0, 2),
+    fault("sensor misread", 4.2, 15.0, 75.0, 2),
+]
+
+
+@pytest.fixture
+def fault_trace(tmp_path: Path, paper: Maze) -> Path:
+    ticks = route_ticks(paper)
+    outcome = {**escaped(ticks), "details": {"cause": "incomplete turn", "faults": FAULTS}}
+    return write_trace(tmp_path / "faults.jsonl", ticks, outcome)
+
+
 # -- decision points and turns
 
 
@@ -209,11 +244,104 @@ def test_turns_that_start_in_one_place_share_a_label(tmp_path: Path) -> None:
     assert labels == {"1, 2": (15.0, 15.0), "3": (15.0, 60.0)}
 
 
-def test_a_failed_run_says_where_in_the_title(tmp_path: Path, paper: Maze) -> None:
+def test_each_fault_has_a_marker_where_it_happened_and_a_legend_entry(fault_trace: Path) -> None:
+    fig = run_figure(fault_trace)
+    markers = {
+        line.get_label(): line for line in fig.axes[0].lines if line.get_label() in FAULT_STYLES
+    }
+    assert set(markers) == {"incomplete turn", "sensor misread"}
+    turn, misread = markers["incomplete turn"], markers["sensor misread"]
+    assert list(turn.get_xdata()) == [75.0] and list(turn.get_ydata()) == [45.0]  # type: ignore[arg-type]
+    assert list(misread.get_xdata()) == [45.0, 15.0]  # type: ignore[arg-type]
+    assert list(misread.get_ydata()) == [15.0, 75.0]  # type: ignore[arg-type]
+    assert turn.get_marker() != misread.get_marker()
+    assert turn.get_markerfacecolor() != misread.get_markerfacecolor()
+    assert turn.get_linestyle() == "None"  # markers only, not a line between them
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert legend.count("incomplete turn") == 1 and legend.count("sensor misread") == 1
+
+
+def test_a_run_without_faults_has_no_fault_markers(route_trace: Path) -> None:
+    fig = run_figure(route_trace)
+    assert not [line for line in fig.axes[0].lines if line.get_label() in FAULT_STYLES]
+    assert "incomplete turn" not in [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def turning_at(*places: tuple[float, float]) -> list[dict[str, Any]]:
+    """Ticks of a robot that turns once at each place in turn: drive, turn, done."""
+    moves = []
+    for x, y in places:
+        pose = [x, y, 90.0]
+        moves += [("R---", pose), ("SSR-", pose), ("SSS-", pose)]
+    return [
+        {"t": round(k * 0.1, 4), "readings": {}, "status": status, "pose": pose}
+        for k, (status, pose) in enumerate(moves)
+    ]
+
+
+def test_a_pile_of_turns_at_one_wall_gets_one_label_first_to_last(tmp_path: Path) -> None:
+    wall, elsewhere = (45.0, 45.0), (105.0, 75.0)
+    jitter = [(45.0 + 0.3 * (k % 5), 45.0 - 0.2 * (k % 3)) for k in range(110)]
+    ticks = turning_at((15.0, 15.0), elsewhere, wall, *jitter, elsewhere)
+    trace = write_trace(tmp_path / "loop.jsonl", ticks, escaped(ticks, turns=114))
+    fig = run_figure(trace)
+    ax = fig.axes[0]
+    labels = {t.get_text(): t.xy for t in ax.texts}  # type: ignore[attr-defined]
+    assert labels == {"1": (15.0, 15.0), "2, 114": elsewhere, "3-113": wall}
+    x0, y0, x1, y1 = world_bounds(load_run(trace))
+    fig.canvas.draw()
+    assert ax.get_xlim() == (x0, x1) and ax.get_ylim() == (y0, y1)  # the maze plus its margin
+    assert ax.get_position().width > 0.5  # the axes keep their room in the figure
+
+
+def test_a_few_turns_at_one_spot_are_listed(tmp_path: Path) -> None:
+    a, b = (15.0, 15.0), (15.0, 75.0)
+    ticks = turning_at(a, b, a, b, a)
+    fig = run_figure(write_trace(tmp_path / "back.jsonl", ticks, escaped(ticks, turns=5)))
+    labels = {t.get_text(): t.xy for t in fig.axes[0].texts}  # type: ignore[attr-defined]
+    assert labels == {"1, 3, 5": a, "2, 4": b}
+
+
+def test_a_failed_run_says_where_and_why_in_the_title(tmp_path: Path, paper: Maze) -> None:
     ticks = route_ticks(paper)[:200]
     outcome = {**escaped(ticks, turns=1), "outcome": "collision", "failed_at_turn": 2}
     fig = run_figure(write_trace(tmp_path / "crash.jsonl", ticks, outcome))
-    assert fig.axes[0].get_title().endswith(f"collision at turn 2 ({ticks[-1]['t']:.1f} s)")
+    assert fig.axes[0].get_title().endswith(f"collision at 2nd turn ({ticks[-1]['t']:.1f} s)")
+    outcome["details"] = {"cause": "incomplete turn"}
+    fig = run_figure(write_trace(tmp_path / "crash.jsonl", ticks, outcome))
+    assert (
+        fig.axes[0]
+        .get_title()
+        .endswith(f"collision at 2nd turn: incomplete turn ({ticks[-1]['t']:.1f} s)")
+    )
+
+
+@pytest.mark.parametrize(
+    ("outcome", "title"),
+    [
+        ({"outcome": "escaped", "turns": 1}, "escaped in 9.9 s, 1 turn"),
+        ({"outcome": "reached_goal", "turns": 6}, "reached the goal in 9.9 s, 6 turns"),
+        (
+            {"outcome": "timeout", "turns": 4, "details": {"cause": "timeout"}},
+            "timeout after 9.9 s, 4 turns",
+        ),
+        (
+            {"outcome": "false_exit", "turns": 0, "details": {"cause": "false exit"}},
+            "false exit after 9.9 s, 0 turns",
+        ),
+        (
+            {"outcome": "stuck", "turns": 3, "details": {"cause": "drift into a wall"}},
+            "stuck after 9.9 s, 3 turns: drift into a wall",
+        ),
+        ({"outcome": "loop", "turns": 40, "failed_at_turn": 11}, "loop at 11th turn (9.9 s)"),
+    ],
+)
+def test_the_title_says_the_outcome_with_its_one_turn_count(
+    tmp_path: Path, paper: Maze, outcome: dict[str, Any], title: str
+) -> None:
+    ticks = route_ticks(paper)[:100]
+    trace = write_trace(tmp_path / "run.jsonl", ticks, {"time_s": 9.9, **outcome})
+    assert run_figure(trace).axes[0].get_title() == f"hill_climb.yaml on paper.yaml: {title}"
 
 
 def test_a_trace_cut_short_has_no_outcome_in_the_title(tmp_path: Path, paper: Maze) -> None:
@@ -270,8 +398,9 @@ def test_a_trace_without_poses_cannot_be_drawn(tmp_path: Path, paper: Maze) -> N
 def test_a_file_that_is_not_a_trace_is_bad_input(tmp_path: Path) -> None:
     junk = tmp_path / "junk.jsonl"
     junk.write_text("this is not JSON\n", encoding="utf-8")
-    with pytest.raises(MazebotError, match="not a mazebot trace"):
+    with pytest.raises(MazebotError, match=r"junk.jsonl:1:1: not a mazebot trace: not JSON"):
         plot_run(junk, tmp_path / "run.png")
+    assert not (tmp_path / "run.png").exists()
 
 
 # -- the animation
@@ -314,6 +443,30 @@ def test_gif_shows_the_walls_and_the_robot_moving(route_trace: Path, tmp_path: P
     robot = first.getpixel((round(middle[0]), round(middle[1])))
     assert robot == (0x9E, 0xCA, 0xE1)  # the footprint's fill
     assert last.getpixel((round(middle[0]), round(middle[1]))) != robot  # it has left
+
+
+def test_gif_shows_each_fault_from_the_frame_of_its_time_on(
+    fault_trace: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "faults.gif"
+    animate_run(fault_trace, out, every_s=0.5)
+    run = load_run(fault_trace)
+    px = Pixels.of(run)
+    seen: dict[str, list[bool]] = {}
+    with Image.open(out) as gif:
+        for n in range(gif.n_frames):
+            gif.seek(n)
+            frame = gif.convert("RGB")
+            for f in FAULTS:
+                x, y = px((f["x_cm"], f["y_cm"]))
+                colour = Image.new("RGB", (1, 1), FAULT_STYLES[f["kind"]][1]).getpixel((0, 0))
+                shown = frame.getpixel((round(x), round(y))) == colour
+                seen.setdefault(f"{f['kind']} {f['t']}", []).append(shown)
+    for f in FAULTS:
+        first = math.ceil(f["t"] / 0.5 - 1e-9)  # the first frame at or after its time
+        shows = seen[f"{f['kind']} {f['t']}"]
+        assert shows == [n >= first for n in range(len(shows))], f
+    assert FAULT_PX > 2
 
 
 # -- a real run in the simulator

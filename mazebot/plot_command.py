@@ -1,0 +1,63 @@
+"""The `mazebot plot` command: draw a saved trace as a plot, and as a GIF if asked.
+
+`add_plot_command(command)` adds it to the command line, given the factory that makes a
+subcommand's parser from its name and summary (or an argparse subparsers object). The
+drawing itself is `mazebot.plot` and `mazebot.animate`; this module only parses and runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+SUMMARY = "draw a saved trace (mazebot run --trace FILE): the plot, and an animation if asked"
+
+ParserFactory = Callable[[str, str], argparse.ArgumentParser]
+
+
+def add_plot_command(command: ParserFactory | Any) -> argparse.ArgumentParser:
+    """Add `plot TRACE [-o FILE] [--gif FILE]`; its handler is `args.command`."""
+    if hasattr(command, "add_parser"):  # argparse's subparsers object
+        plot = command.add_parser(
+            "plot", help=SUMMARY, description=SUMMARY[:1].upper() + SUMMARY[1:] + "."
+        )
+    else:
+        plot = command("plot", SUMMARY)
+    plot.add_argument("trace", metavar="TRACE", help="a trace file, one JSON line a tick")
+    plot.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        help="draw the run to FILE, .png, .svg, .pdf ... (default: the trace's name with .png)",
+    )
+    plot.add_argument("--gif", metavar="FILE", help="animate the run to FILE too (default: none)")
+    plot.set_defaults(command=plot_trace)
+    return plot
+
+
+def output_path(args: argparse.Namespace) -> Path:
+    """Where the plot goes: -o, or the trace's name with .png (run.jsonl: run.png)."""
+    return Path(args.output) if args.output else Path(args.trace).with_suffix(".png")
+
+
+def plot_trace(args: argparse.Namespace) -> int:
+    """Draw the trace `args.trace` to `output_path(args)` and to `args.gif`; 0 when done.
+
+    Bad input (no such trace, a line that is not JSON, a FIFO, the header's maze missing,
+    an unknown picture type) raises MazebotError, for the command line to report."""
+    from mazebot.animate import save_gif
+    from mazebot.errors import MazebotError
+    from mazebot.plot import check_picture_type, load_run, save_plot
+
+    out = output_path(args)
+    check_picture_type(out)
+    for picture in (out, args.gif):
+        if picture and Path(picture).resolve() == Path(args.trace).resolve():
+            raise MazebotError(f"{picture}: a picture would overwrite the trace: name another")
+    run = load_run(args.trace)
+    save_plot(run, out)
+    if args.gif:
+        save_gif(run, args.gif)
+    return 0
