@@ -1,4 +1,4 @@
-"""The `mazebot` command: run, trials, validate, nodes, export, examples.
+"""The `mazebot` command: run, trials, validate, nodes, export, examples, plot.
 
 Exit status: 0 when the robot escaped (or the command did its job), 1 for any other outcome
 of a run, 2 for bad input, 3 when a fault cut the run short or a file the run was to write
@@ -185,6 +185,7 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 def _parser() -> argparse.ArgumentParser:
     from mazebot import __version__
+    from mazebot.plot_command import add_plot_command
     from mazebot.shipped import DEFAULT_ROBOT
 
     parser = argparse.ArgumentParser(
@@ -323,6 +324,7 @@ def _parser() -> argparse.ArgumentParser:
         "dir", metavar="DIR", help="where to copy them; files already there are kept"
     )
     examples.set_defaults(command=_examples)
+    add_plot_command(command)
     return parser
 
 
