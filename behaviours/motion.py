@@ -39,7 +39,8 @@ class DriveUntil(Action):
         self.moving = False
 
     def step(self) -> Status:
-        if self.ctx.distance(self.sensor) < self.below_cm:
+        sensor, below = self.sensor, self.below_cm
+        if self.ctx.decide(self.name, (sensor,), lambda r: r[sensor] < below):
             return Status.SUCCESS
         if not self.moving:
             self.ctx.drive(self.speed_cm_s)

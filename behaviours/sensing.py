@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from py_trees.common import Status
@@ -30,7 +31,8 @@ class SensorBelow(Condition):
     cm: float
 
     def update(self) -> Status:
-        return _status(self.ctx.distance(self.sensor) < self.cm)
+        cm = self.cm
+        return _status(self.ctx.decide(self.name, (self.sensor,), lambda r: r[self.sensor] < cm))
 
 
 class SensorAbove(Condition):
@@ -41,7 +43,8 @@ class SensorAbove(Condition):
     cm: float
 
     def update(self) -> Status:
-        return _status(self.ctx.distance(self.sensor) > self.cm)
+        cm = self.cm
+        return _status(self.ctx.decide(self.name, (self.sensor,), lambda r: r[self.sensor] > cm))
 
 
 class SensorGreater(Condition):
@@ -57,9 +60,8 @@ class SensorGreater(Condition):
     margin_cm: float
 
     def update(self) -> Status:
-        return _status(
-            self.ctx.distance(self.sensor) > self.ctx.distance(self.other) + self.margin_cm
-        )
+        a, b, margin = self.sensor, self.other, self.margin_cm
+        return _status(self.ctx.decide(self.name, (a, b), lambda r: r[a] > r[b] + margin))
 
 
 class OutOfMaze(Condition):
@@ -87,13 +89,20 @@ class OutOfMaze(Condition):
 
     def update(self) -> Status:
         ctx = self.ctx
-        if not all(ctx.distance(s) >= self.open_cm for s in ctx.robot.sensor_names):
+        now, sensors = ctx.now(), ctx.robot.sensor_names
+        out = ctx.decide(self.name, sensors, lambda readings: self._out(readings, now))
+        if not all(ctx.distance(s) >= self.open_cm for s in sensors):  # as `_out` read them
             self.open_since = None
-            return Status.FAILURE
-        now = ctx.now()
-        if self.open_since is None:
+        elif self.open_since is None:
             self.open_since = now
-        return _status(now - self.open_since >= self.for_s)
+        return _status(out)
+
+    def _out(self, readings: Mapping[str, float], now: float) -> bool:
+        """This tick's result for these readings: open, and open for long enough."""
+        if not all(v >= self.open_cm for v in readings.values()):
+            return False
+        since = now if self.open_since is None else self.open_since
+        return now - since >= self.for_s
 
 
 class ReadSensor(Leaf):

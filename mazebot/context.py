@@ -2,10 +2,13 @@
 
 Behaviours speak in cm, cm/s and degrees; the context turns that into wheel degrees with
 the robot's kinematics, and keeps one reading per sensor per tick (what the trace records).
+Conditions decide through `decide`, so that a backend that knows the true distances (the
+simulator) learns of each misread that changed a decision.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 from mazebot.blackboard import RunBlackboard
@@ -47,6 +50,27 @@ class RunContext:
             )
         return reading
 
+    def decide(
+        self, node: str, sensors: Sequence[str], test: Callable[[Mapping[str, float]], bool]
+    ) -> bool:
+        """`test` on this tick's readings of `sensors` (each read when `test` asks). Where the
+        backend knows a reading it used to be a misread, `test` runs again on the true
+        distances; if that decides otherwise, the backend is told (`Robot.misled`) of each
+        misread sensor."""
+        read = _Readings(self.distance, sensors)
+        decided = test(read)
+        misread: dict[str, float] = {}
+        for sensor, value in read.read.items():
+            true = self.robot.true_distance_cm(sensor)
+            if true is not None and true != value:
+                misread[sensor] = checked_reading(sensor, true)
+        if misread:
+            truth = _Readings(lambda s: misread[s] if s in misread else self.distance(s), sensors)
+            if test(truth) != decided:
+                for sensor, true in misread.items():
+                    self.robot.misled(sensor, read[sensor], true, node)
+        return decided
+
     def drive(self, speed_cm_s: float, turn_deg_s: float = 0.0) -> None:
         """Drive forward at a speed while turning at a rate (CCW positive)."""
         self.command = self.kinematics.wheel_speeds(speed_cm_s, turn_deg_s)
@@ -59,3 +83,26 @@ class RunContext:
     def odometry(self) -> tuple[float, float]:
         """The wheels' tacho counts, in degrees."""
         return self.robot.wheel_positions()
+
+
+class _Readings(Mapping[str, float]):
+    """Distances of some sensors, each got when first asked for (an EV3 pays per read)."""
+
+    def __init__(self, value: Callable[[str], float], sensors: Sequence[str]) -> None:
+        self._value = value
+        self._sensors = tuple(dict.fromkeys(sensors))
+        self.read: dict[str, float] = {}  # what was asked for, in order
+
+    def __getitem__(self, sensor: str) -> float:
+        found = self.read.get(sensor)
+        if found is None:
+            if sensor not in self._sensors:
+                raise KeyError(sensor)
+            found = self.read[sensor] = self._value(sensor)
+        return found
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._sensors)
+
+    def __len__(self) -> int:
+        return len(self._sensors)

@@ -6,16 +6,30 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-EXIT_CODES = {"escaped": 0, "interrupted": 130}
+EXIT_CODES = {"escaped": 0, "reached_goal": 0, "interrupted": 130}
 """Exit status of `mazebot run` per outcome; any other outcome exits 1, bad input 2."""
+
+SUCCESSES = {"escaped": "escaped", "reached_goal": "reached the goal"}
+"""The outcomes of a run that did what it should (exit mazes, goal mazes), in words."""
+
+
+def count_turns(turns: int) -> str:
+    """'1 turn', '6 turns'."""
+    return f"{turns} turn" if turns == 1 else f"{turns} turns"
+
+
+def success_reason(outcome: str, turns: int, time_s: float) -> str:
+    """A referee's success in words: 'escaped after 6 turns at 37.35 s'."""
+    return f"{SUCCESSES[outcome]} after {count_turns(turns)} at {time_s:.2f} s"
 
 
 @dataclass
 class Outcome:
-    """`turns` counts the tree's completed Turn actions; a referee's own count of the
-    robot's 90 degree heading changes, and what its models did, are in `details`."""
+    """`turns` counts the tree's Turn actions that succeeded, the one count every reason
+    gives. `failed_at_turn` is the route turn of a failure's cause (a referee's); what the
+    referee found (cause, faults, the models' slips and misreads) is in `details`."""
 
-    outcome: str  # escaped, failed, collision, stuck, loop, timeout, interrupted
+    outcome: str  # escaped, reached_goal, failed, collision, stuck, loop, timeout, ...
     reason: str
     time_s: float
     ticks: int

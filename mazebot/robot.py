@@ -22,7 +22,7 @@ NOTHING_IN_RANGE_CM = 255.0
 class Verdict:
     """A backend's judgement that the run is over, e.g. the sim referee's."""
 
-    outcome: str  # escaped, collision, stuck, loop, timeout, ...
+    outcome: str  # escaped, reached_goal, collision, stuck, loop, timeout, ...
     reason: str = ""
     time_s: float = 0.0
     turn: int = 0
@@ -37,6 +37,12 @@ class Robot(Protocol):
 
     def distance_cm(self, sensor: str) -> float:
         """Latest reading of an ultrasonic sensor; 255.0 when nothing is in range."""
+
+    def true_distance_cm(self, sensor: str) -> float | None:
+        """What the sensor would read without a misread; None where the backend cannot know."""
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        """A node decided on a misread; a referee may name it as a cause."""
 
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
         """Command both wheels, in degrees per second (positive drives forward)."""
@@ -56,8 +62,9 @@ class Robot(Protocol):
     def verdict(self) -> Verdict | None:
         """The backend's judgement that the run is over, or None."""
 
-    def final_verdict(self) -> Verdict | None:
-        """Judge a run that the tree has ended: did it really escape? None: no referee."""
+    def final_verdict(self, ending: Verdict) -> Verdict | None:
+        """Judge the runner's ending (tree success, tree failure, timeout): did the robot
+        really escape, and why did it fail? None: no referee."""
 
     def pose(self) -> tuple[float, float, float] | None:
         """True pose (x cm, y cm, heading deg) where the backend knows it, else None."""

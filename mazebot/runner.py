@@ -27,7 +27,7 @@ from mazebot.blackboard import RunBlackboard
 from mazebot.compiler import CompiledTree
 from mazebot.context import RunContext
 from mazebot.kinematics import Kinematics
-from mazebot.outcome import Outcome
+from mazebot.outcome import SUCCESSES, Outcome, success_reason
 from mazebot.robot import Robot, Verdict
 from mazebot.trace import STATUS_LETTERS, TraceWriter
 
@@ -129,16 +129,21 @@ class Runner:
             robot.advance(deadline)
 
     def _outcome(self, verdict: Verdict, judged_by: str, elapsed: float) -> Outcome:
-        failed_at = None if verdict.outcome == "escaped" else verdict.turn or None
+        """The outcome of a verdict; a referee's success is told with the tree's turns."""
+        turns = self.ctx.stats.turns
+        success = verdict.outcome in SUCCESSES
+        reason = verdict.reason
+        if success and judged_by == "referee":
+            reason = success_reason(verdict.outcome, turns, verdict.time_s)
         return Outcome(
             verdict.outcome,
-            verdict.reason,
+            reason,
             elapsed,
             self._ticks,
-            self.ctx.stats.turns,
+            turns,
             self._distance,
             judged_by,
-            failed_at,
+            None if success else verdict.turn or None,
             verdict.details,
         )
 
@@ -156,13 +161,26 @@ class Runner:
         return self._outcome(Verdict("interrupted", reason), "runner", elapsed)
 
     def _ending(self, elapsed: float) -> tuple[Verdict, str] | None:
-        """How the run ended and who judged it (referee, tree or runner), or None."""
-        root = self.tree.root
+        """How the run ended and who judged it (referee, tree or runner), or None.
+
+        The backend's referee judges the runner's own ending (did the tree's success get
+        the robot out? why did a failure or a timeout happen?); an interruption is not
+        judged."""
         verdict = self.robot.verdict()
-        if verdict is None and root.status == Status.SUCCESS:
-            verdict = self.robot.final_verdict()  # did it really get out?
         if verdict is not None:
             return verdict, "referee"
+        own = self._own_ending(elapsed)
+        if own is None or own[0].outcome == "interrupted":
+            return own
+        ending, judged_by = own
+        judged = self.robot.final_verdict(ending)
+        if judged is None:
+            return own
+        return judged, "referee" if ending.outcome in SUCCESSES else judged_by
+
+    def _own_ending(self, elapsed: float) -> tuple[Verdict, str] | None:
+        """The tree's success or failure, an interruption, the time limit, or None."""
+        root = self.tree.root
         if root.status == Status.SUCCESS:
             return Verdict("escaped", "the tree succeeded"), "tree"
         if root.status == Status.FAILURE:

@@ -29,7 +29,7 @@ from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
 from mazebot.errors import MazebotError
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile, SensorMount
-from mazebot.robot import BackendOptions, Robot
+from mazebot.robot import BackendOptions, Robot, Verdict
 
 ROOT = Path(__file__).resolve().parent.parent
 HILL_CLIMB = ROOT / "trees" / "hill_climb.yaml"
@@ -319,7 +319,11 @@ def connect(
 def test_finds_each_device_by_its_port(connect: Callable[..., Ev3Robot], brick: FakeBrick) -> None:
     robot = connect()  # through the entry point, as `mazebot run --backend ev3` does
     assert isinstance(robot, Robot)
-    assert robot.verdict() is None and robot.final_verdict() is None and robot.pose() is None
+    assert (
+        robot.verdict() is None
+        and robot.final_verdict(Verdict("escaped")) is None
+        and robot.pose() is None
+    )
     assert (robot.distance_cm("front"), robot.distance_cm("left")) == (100.0, 40.0)
     assert robot.distance_cm("right") == 20.0
     assert brick.read("in2", "mode") == "US-DIST-CM"

@@ -11,7 +11,7 @@ from collections import Counter
 import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
-from mazebot.backends.sim import Referee, Rules, SimBackend
+from mazebot.backends.sim import Referee, SimBackend
 
 from mazebot.maze import Maze, Pose, Wall
 from mazebot.robot import BackendOptions
@@ -105,11 +105,13 @@ def test_the_tree_succeeding_inside_the_maze_is_a_false_exit(
     outcome = run_tree(tree, robot)
     assert (outcome.outcome, outcome.judged_by) == ("false_exit", "referee")
     assert outcome.reason.startswith(
-        "failed at 1st turn: false_exit (the tree stopped, taking the robot to be out, "
+        "failed at 1st turn: false exit (the tree stopped, taking the robot to be out, "
         "in cell (0, 0))"
     )
     assert outcome.failed_at_turn == 1 and outcome.exit_code == 1
     assert outcome.details["cell"] == [0, 0]
+    assert outcome.details["cause"] == "false exit"
+    assert outcome.details["cause_detail"].startswith("the tree stopped, taking the robot")
     assert outcome.details["y_cm"] == pytest.approx(20.0, abs=0.5)  # 5 cm north of the start
 
 
@@ -118,7 +120,7 @@ def test_judge_end_says_escaped_when_the_robot_is_out() -> None:
     referee = Referee(maze, (15.0, 15.0, 0.0))
     verdict = referee.judge_end(3.0, (70.0, 15.0, 0.0))  # east of the east wall
     assert verdict.outcome == "escaped" and verdict.turn == 0
-    assert verdict.reason == "escaped after 0 turns at 3.00 s"
+    assert verdict.reason == "escaped at 3.00 s"  # the runner tells the turns
     assert verdict.details == {"x_cm": 70.0, "y_cm": 15.0, "heading_deg": 0.0}
     assert referee.judge_end(4.0, (15.0, 15.0, 0.0)) is verdict  # a verdict is final
 
@@ -128,47 +130,19 @@ def test_judge_end_inside_is_a_false_exit_naming_the_cell() -> None:
     referee = Referee(maze, (15.0, 15.0, 0.0))
     verdict = referee.judge_end(2.5, (44.0, 50.0, 91.0))
     assert verdict.outcome == "false_exit" and verdict.turn == 1
-    assert verdict.details == {"x_cm": 44.0, "y_cm": 50.0, "heading_deg": 91.0, "cell": [1, 1]}
+    assert verdict.details == {
+        "x_cm": 44.0,
+        "y_cm": 50.0,
+        "heading_deg": 91.0,
+        "cell": [1, 1],
+        "cause": "false exit",
+        "cause_detail": "the tree stopped, taking the robot to be out, in cell (1, 1)",
+    }
     assert verdict.time_s == 2.5
     assert referee.observe(2.55, (70.0, 15.0, 0.0), 0.0) is verdict
 
 
-# -- turns, stuck and collisions at their thresholds
-
-
-def settle(referee: Referee, t: float, heading: float, samples: int = 3) -> float:
-    """Hold a heading for a few samples, moving on (not stuck); the time after."""
-    for _ in range(samples):
-        referee.observe(t, (60.0, 60.0 + t, heading), 0.0)
-        t += referee.rules.sample_period_s
-    return t
-
-
-@pytest.mark.parametrize(
-    ("turned", "turns"), [(44.0, 0), (45.0, 1), (100.0, 1), (135.0, 2), (180.0, 2), (-90.0, 1)]
-)
-def test_a_settled_heading_change_counts_one_turn_per_90_degrees(turned, turns) -> None:
-    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
-    t = settle(referee, 0.0, 0.0)
-    steps = 10
-    for i in range(1, steps + 1):  # turning steadily, faster than settled
-        referee.observe(t, (60.0, 60.0 + t, turned * i / steps), 0.0)
-        t += referee.rules.sample_period_s
-    assert referee.turns == 0  # not while it turns
-    settle(referee, t, turned)
-    assert referee.turns == turns
-
-
-def test_a_heading_that_creeps_slower_than_the_settle_rate_has_settled() -> None:
-    rules = Rules()
-    creep = rules.settle_rate_deg_s * rules.sample_period_s * 0.9  # per sample
-    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
-    t, heading = 0.0, 0.0
-    for _ in range(60):  # 60 samples of a creep just under the settle rate: 13.5 degrees
-        heading += creep
-        referee.observe(t, (60.0, 60.0 + t, heading), 0.0)
-        t += rules.sample_period_s
-    assert referee.turns == 0
+# -- stuck and collisions at their thresholds
 
 
 @pytest.mark.parametrize(("moved_cm", "stuck"), [(1.9, True), (2.1, False)])
@@ -196,7 +170,8 @@ def test_a_collision_is_a_push_above_1_n_for_a_second_without_progress(force_n, 
         assert verdict is not None and verdict.outcome == "collision"
         assert verdict.time_s == 1.0 and verdict.details["force_n"] == 1.01
         assert verdict.reason == (
-            "failed at 1st turn: collision (blocked by a wall for 1.0 s) at 1.00 s"
+            "failed at 1st turn: drift into a wall, then collision (blocked by a wall for 1.0 s) "
+            "at 1.00 s"
         )
     else:
         assert verdict is None
@@ -228,7 +203,9 @@ def test_moving_exactly_the_collision_travel_is_progress() -> None:
     assert pressed(referee, samples) is None  # 0.5 s pressed since the progress, not 1 s
     later = pressed(referee, [(i * 0.05, 62.0) for i in range(21, 31)])
     assert later is not None and later.outcome == "collision" and later.time_s == 1.5
-    assert later.reason.startswith("failed at 1st turn: collision (blocked by a wall for 1.0 s)")
+    assert later.reason.startswith(
+        "failed at 1st turn: drift into a wall, then collision (blocked by a wall for 1.0 s)"
+    )
 
 
 def test_a_collision_gives_the_push_to_a_hundredth_of_a_newton() -> None:
@@ -245,21 +222,6 @@ def test_moving_exactly_the_stuck_distance_is_progress() -> None:
         t = i * 0.05
         verdict = referee.observe(t, (60.0 if i < 200 else 62.0, 60.0, 0.0), 0.0)
     assert verdict is None
-
-
-def test_a_heading_creeping_at_exactly_the_settle_rate_is_still_turning() -> None:
-    rules = Rules()
-    rate = rules.settle_rate_deg_s * rules.sample_period_s  # 0.25 degrees a sample
-    assert rate == 0.25
-    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
-    t, heading = 0.0, 0.0
-    for _ in range(200):  # 50 degrees, never slower than the settle rate: not settled
-        heading += rate
-        referee.observe(t, (60.0, 60.0 + t, heading), 0.0)
-        t += rules.sample_period_s
-    assert referee.turns == 0
-    settle(referee, t, heading)
-    assert referee.turns == 1
 
 
 @pytest.mark.parametrize(("dx", "dy"), [(-13.0, 0.0), (0.0, 13.0), (13.0, -13.0)])
@@ -279,6 +241,8 @@ def test_verdict_details_are_rounded_as_documented() -> None:
         "y_cm": 50.99,
         "heading_deg": 91.2,
         "cell": [1, 1],
+        "cause": "false exit",
+        "cause_detail": "the tree stopped, taking the robot to be out, in cell (1, 1)",
     }
     assert verdict.time_s == 1.234568
     assert verdict.reason.endswith(" at 1.23 s")
@@ -321,17 +285,3 @@ def test_an_ordinal_ends_as_english_says(n: int) -> None:
     teens = n % 100 in (11, 12, 13)
     suffix = "th" if teens else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
     assert ordinal(n) == f"{n}{suffix}"
-
-
-@given(
-    a=st.floats(-720, 720, allow_nan=False),
-    b=st.floats(-720, 720, allow_nan=False),
-)
-@example(a=170.0, b=-170.0)
-@example(a=-180.0, b=180.0)
-def test_angle_diff_is_the_shortest_signed_turn(a: float, b: float) -> None:
-    from mazebot.backends.sim.referee import angle_diff
-
-    d = angle_diff(a, b)
-    assert -180.0 <= d < 180.0
-    assert (a - b - d) / 360.0 == pytest.approx(round((a - b - d) / 360.0), abs=1e-9)

@@ -4,6 +4,7 @@ on the pymunk simulator."""
 
 from __future__ import annotations
 
+import re
 import signal
 import time
 from collections.abc import Iterator
@@ -146,7 +147,10 @@ def test_the_referees_verdict_ends_the_run_at_once(make_tree, run_tree, paper_ro
     assert (outcome.outcome, outcome.judged_by) == ("collision", "referee")
     assert outcome.time_s < 3.0
     assert outcome.failed_at_turn == 1
-    assert outcome.reason.startswith("failed at 1st turn: collision (blocked by a wall for")
+    assert outcome.reason.startswith(
+        "failed at 1st turn: drift into a wall, then collision (blocked by a wall for"
+    )
+    assert (outcome.details["cause"], outcome.details["cause_detail"]) == ("drift into a wall", "")
     assert outcome.details["force_n"] > 1.0 and outcome.details["slipped_turns"] == 0
 
 
@@ -154,9 +158,9 @@ def test_an_escape_after_a_turn_failed_at_no_turn(make_tree, run_tree, paper_rob
     body = "Sequence:\n  - Turn: {angle_deg: -90}\n  - DriveDistance: {distance_cm: 40}"
     outcome = run_tree(make_tree(tree(body)), sim(CORNER, paper_robot))
     assert (outcome.outcome, outcome.judged_by) == ("escaped", "referee")
-    assert outcome.turns == 1 and outcome.details["turns_by_heading"] == 1
+    assert outcome.turns == 1 and outcome.details["faults"] == []
     assert outcome.failed_at_turn is None  # an escape fails at no turn
-    assert outcome.reason.startswith("escaped after 1 turns at ")
+    assert re.fullmatch(r"escaped after 1 turn at \d+\.\d\d s", outcome.reason)  # 1: singular
 
 
 # -- a stop that fails at the end

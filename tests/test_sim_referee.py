@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from mazebot.backends.sim import Referee, SimRobot
+from mazebot.backends.sim import SimRobot
 from mazebot.backends.sim.referee import ordinal
 
 from mazebot.maze import Maze, Pose, Wall, parse_maze
@@ -59,7 +59,7 @@ def test_driving_into_a_wall_is_a_collision_after_a_second() -> None:
     run_until_verdict(robot)
     verdict = robot.verdict()
     assert verdict is not None and verdict.outcome == "collision"
-    assert verdict.reason.startswith("failed at 1st turn: collision")
+    assert verdict.reason.startswith("failed at 1st turn: drift into a wall, then collision")
     arrival = (120 - 0.75 - 9 - 60) / 17.6  # the bumper reaches the wall
     assert arrival + 0.9 < verdict.time_s < arrival + 1.5
     assert verdict.details["force_n"] > 1.0
@@ -105,34 +105,6 @@ def test_a_verdict_is_final() -> None:
     robot.set_wheel_speeds(-SPEED, -SPEED)
     robot.advance(robot.now() + 3.0)
     assert robot.verdict() is first
-
-
-def feed(referee: Referee, t: float, headings: list[float], force: float = 0.0) -> float:
-    """Observe a run of headings, one a sample, at the middle of the box; the time after."""
-    for heading in headings:
-        referee.observe(t, (60.0, 60.0 + t * 0.5, heading), force)  # creeping: not stuck
-        t += referee.rules.sample_period_s
-    return t
-
-
-def test_turns_count_when_the_heading_settles_90_degrees_away() -> None:
-    referee = Referee(box(120, 120, Pose(60, 60, 0)), (60, 60, 0))
-    t = feed(referee, 0.0, [0.0] * 5 + [10.0 * i for i in range(10)] + [90.0] * 5)
-    assert referee.turns == 1
-    t = feed(referee, t, [90.0 - 10.0 * i for i in range(28)] + [-180.0] * 5)  # 270 right
-    assert referee.turns == 4
-    t = feed(referee, t, [-150.0] * 10)  # a 30 degree correction is no turn
-    assert referee.turns == 4
-    feed(referee, t, [-150.0] * 30, force=5.0)
-    verdict = referee.verdict
-    assert verdict is not None and verdict.turn == 5
-    assert verdict.reason.startswith("failed at 5th turn: collision")
-
-
-def test_an_incomplete_turn_still_counts() -> None:
-    referee = Referee(box(120, 120, Pose(60, 60, 0)), (60, 60, 0))
-    feed(referee, 0.0, [0.0] * 5 + [7.0 * i for i in range(10)] + [63.0] * 5)
-    assert referee.turns == 1
 
 
 @pytest.mark.parametrize(

@@ -94,6 +94,12 @@ class Ev3Robot:
             value = device.distance_centimeters
         return round(checked_reading(sensor, value), 1)  # the sensor's resolution: 0.1 cm
 
+    def true_distance_cm(self, sensor: str) -> float | None:
+        return None  # no one knows what the sensor should have read
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        pass  # no referee to tell
+
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
         if not (math.isfinite(left_deg_s) and math.isfinite(right_deg_s)):
             raise MazebotError(f"wheel speeds must be finite, got {left_deg_s!r}, {right_deg_s!r}")
@@ -141,7 +147,7 @@ class Ev3Robot:
     def verdict(self) -> Verdict | None:
         return None  # no referee on hardware
 
-    def final_verdict(self) -> Verdict | None:
+    def final_verdict(self, ending: Verdict) -> Verdict | None:
         return None
 
     def pose(self) -> tuple[float, float, float] | None:

@@ -80,6 +80,12 @@ class MockRobot:
         segment = self.scenario.segments[self.segment]
         return segment.reading(sensor, driven_cm, self._time_s - start_s)
 
+    def true_distance_cm(self, sensor: str) -> float | None:
+        return None  # no one knows what the sensor should have read
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        pass  # no referee to tell
+
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
         if not (math.isfinite(left_deg_s) and math.isfinite(right_deg_s)):
             raise MazebotError(f"wheel speeds must be finite, got {left_deg_s!r}, {right_deg_s!r}")
@@ -111,7 +117,7 @@ class MockRobot:
     def verdict(self) -> Verdict | None:
         return None  # the mock has no referee
 
-    def final_verdict(self) -> Verdict | None:
+    def final_verdict(self, ending: Verdict) -> Verdict | None:
         return None
 
     def pose(self) -> tuple[float, float, float]:

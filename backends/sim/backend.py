@@ -5,6 +5,10 @@ Physics runs in fixed steps (`physics_dt`, 1/200 s by default) whatever the runn
 every `ultrasonic_model.update_period_s` and the referee samples every
 `Rules.sample_period_s`, both counted in steps, so a run depends only on the seed and on the
 commands at each step, never on how time was chunked.
+
+The simulator knows two faults and reports them to the referee, which names the first as a
+failure's cause: an in-place turn the body did not follow (`TurnWatch`), and a misread that
+a node says changed its decision (`misled`).
 """
 
 from __future__ import annotations
@@ -15,11 +19,13 @@ from dataclasses import replace
 
 from mazebot.backends.sim.body import RobotBody
 from mazebot.backends.sim.motors import Drive
-from mazebot.backends.sim.referee import Referee, Rules
+from mazebot.backends.sim.referee import INCOMPLETE_TURN, SENSOR_MISREAD, Referee, Rules
+from mazebot.backends.sim.turns import TurnWatch
 from mazebot.backends.sim.ultrasonic import Ultrasonic
 from mazebot.backends.sim.world import build_space
 
 from mazebot.errors import MazebotError, unknown
+from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze
 from mazebot.profile import RobotProfile
 from mazebot.robot import Verdict
@@ -66,6 +72,8 @@ class SimRobot:
             for name, mount in profile.sensors.items()
         }
         self.referee = Referee(maze, self.body.pose(), rules)
+        self.turn_watch = TurnWatch(Kinematics.of(profile), self.referee.rules)
+        self._misled: dict[str, int] = {}  # per sensor, the misread already recorded
         self._sense_every = _every(profile.ultrasonic_model.update_period_s, physics_dt)
         self._judge_every = _every(self.referee.rules.sample_period_s, physics_dt)
         self.steps = 0
@@ -76,22 +84,43 @@ class SimRobot:
     # -- the Robot interface
 
     def distance_cm(self, sensor: str) -> float:
-        found = self.sensors.get(sensor)
-        if found is None:
-            raise MazebotError(unknown("sensor", sensor, self.sensor_names))
-        return found.reading
+        return self._sensor(sensor).reading
+
+    def true_distance_cm(self, sensor: str) -> float | None:
+        """The reading without a misread: the noise-free echo, quantised (or 255.0)."""
+        return self._sensor(sensor).true_reading
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        """Record a misread that changed a node's decision: once per misread."""
+        drawn = self._sensor(sensor).misreads
+        if self._misled.get(sensor) == drawn:
+            return
+        self._misled[sensor] = drawn
+        x, y, _ = self.body.pose()
+        what = f"{sensor} read {read_cm:g} cm, truly {true_cm:g} cm ({node})"
+        self.referee.fault(
+            SENSOR_MISREAD,
+            self.now(),
+            x,
+            y,
+            what,
+            sensor=sensor,
+            read_cm=read_cm,
+            true_cm=true_cm,
+            node=node,
+        )
 
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
         if not (math.isfinite(left_deg_s) and math.isfinite(right_deg_s)):
             raise MazebotError(f"wheel speeds must be numbers, got {left_deg_s}, {right_deg_s}")
-        self.drive.command(left_deg_s, right_deg_s)
+        self._command(left_deg_s, right_deg_s)
 
     def wheel_positions(self) -> tuple[float, float]:
         left, right = self.drive.tachos()
         return float(left), float(right)
 
     def stop(self) -> None:
-        self.drive.command(0.0, 0.0)
+        self._command(0.0, 0.0)
 
     def now(self) -> float:
         return round(self.steps * self.dt, 9)
@@ -118,16 +147,19 @@ class SimRobot:
             self._verdict = self._with_causes(self.referee.verdict)
         return self._verdict
 
-    def final_verdict(self) -> Verdict | None:
-        self.referee.judge_end(self.now(), self.body.pose())
+    def final_verdict(self, ending: Verdict) -> Verdict | None:
+        """The runner's ending judged: a tree success escaped (or a false exit), a timeout
+        or a tree failure with its cause."""
+        self.referee.judge_ending(ending, self.now(), self.body.pose())
         return self.verdict()
 
     def _with_causes(self, verdict: Verdict) -> Verdict:
-        """The verdict with what the models had done by then: slips and misreads."""
+        """The verdict with the faults and what the models had done by then."""
         causes = {
-            "turns_by_heading": self.referee.turns,
+            "faults": [dict(fault) for fault in self.referee.faults],
             "slipped_turns": self.drive.slipped_turns,
             "misreads": {name: sensor.misreads for name, sensor in self.sensors.items()},
+            "route_turns": self.referee.route_turns,
         }
         return replace(verdict, details={**verdict.details, **causes})
 
@@ -135,9 +167,35 @@ class SimRobot:
         return self.body.pose()
 
     def close(self) -> None:
-        self.drive.command(0.0, 0.0)
+        self._command(0.0, 0.0)
 
     # -- inside
+
+    def _sensor(self, name: str) -> Ultrasonic:
+        found = self.sensors.get(name)
+        if found is None:
+            raise MazebotError(unknown("sensor", name, self.sensor_names))
+        return found
+
+    def _command(self, left_deg_s: float, right_deg_s: float) -> None:
+        """Command the drive; an in-place turn that ends short is an incomplete turn."""
+        drive = self.drive
+        drive.command(left_deg_s, right_deg_s)
+        short = self.turn_watch.command(
+            drive.turning, drive.turn_slipped, self.body.body.angle, drive.tachos()
+        )
+        if short is not None:
+            x, y, _ = self.body.pose()
+            self.referee.fault(
+                INCOMPLETE_TURN,
+                self.now(),
+                x,
+                y,
+                short.what,
+                target_deg=short.target_deg,
+                turned_deg=short.turned_deg,
+                slipped=short.slipped,
+            )
 
     def _sense(self) -> None:
         x, y = self.body.body.position

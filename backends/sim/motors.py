@@ -59,6 +59,7 @@ class Drive:
         self.rng = rng
         self.turning = False
         self.turn_kept = 1.0  # the share of the wheels' spin that turns the body
+        self.turn_slipped = False  # the model made the latest turn slip
         self.slipped_turns = 0
 
     def command(self, left_deg_s: float, right_deg_s: float) -> None:
@@ -69,6 +70,7 @@ class Drive:
             slips = p > 0.0 and self.rng.random() < p
             self.turn_kept = 1.0 - self.model.turn_slip_fraction if slips else 1.0
             self.slipped_turns += slips
+            self.turn_slipped = slips
         elif not turning and (left_deg_s or right_deg_s):
             self.turn_kept = 1.0  # driving again: the slip ends with the turn
         self.turning = turning

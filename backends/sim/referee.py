@@ -2,8 +2,9 @@
 
 It samples the robot at a fixed period of simulated time and judges:
 
-- `escaped`: the robot's centre (its axle midpoint, the point of its pose) is out of the
-  maze (`Maze.is_escaped`);
+- `escaped` (exit mazes) or `reached_goal` (mazes with goal cells): the robot's centre (its
+  axle midpoint, the point of its pose) is out of the maze or in a goal cell
+  (`Maze.is_escaped`);
 - `collision`: the walls push the robot harder than `collision_force_n` for
   `collision_time_s` while it moves less than `collision_travel_cm` (a wall blocks it; a
   robot scraping along a wall is not stopped, and only its contact time is counted);
@@ -11,19 +12,44 @@ It samples the robot at a fixed period of simulated time and judges:
 - `loop`: the robot entered the same cell with the same heading (rounded to 90 degrees)
   `loop_entries` times.
 
-It also counts turns: each time the heading settles at least `turn_min_deg` away from the
-last settled heading (one turn per 90 degrees). A failure happens at the turn the robot was
-working on, one more than those it completed: "failed at 2nd turn: collision".
+It follows the robot along the maze's route (`Maze.route`): progress is the highest route
+index of the route cells it has entered, and the route turn it is at is 1 + the corners
+(route cells where the direction of travel changes) before that index. The simulator
+reports faults to it (`fault`: an incomplete turn, a misread that changed a decision); a
+failure's cause is the first fault, else what its outcome implies ("drift into a wall" for a
+collision or a stuck robot). A failure is at the route turn of its cause:
+"failed at 2nd turn: incomplete turn (turned 23° of 90°, slipped), then collision (blocked by
+a wall for 1.0 s) at 12.30 s". Past the last corner it is "failed after the last (6th) turn".
 """
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
+from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Any
 
 from mazebot.maze import Maze
+from mazebot.maze_grid import Cell
 from mazebot.robot import Verdict
+
+INCOMPLETE_TURN = "incomplete turn"
+SENSOR_MISREAD = "sensor misread"
+MAX_FAULTS = 100
+"""The faults a run keeps (the first ones); the first is the cause."""
+
+SUCCESS_OUTCOMES = ("escaped", "reached_goal")
+_WORDS = {"escaped": "escaped", "reached_goal": "reached the goal", "false_exit": "false exit"}
+_DRIFT = "drift into a wall"
+_CAUSE_WITHOUT_FAULT = {
+    "collision": _DRIFT,
+    "stuck": _DRIFT,
+    "loop": "loop",
+    "timeout": "timeout",
+    "false_exit": "false exit",
+}
 
 
 @dataclass(frozen=True)
@@ -38,14 +64,34 @@ class Rules:
     stuck_time_s: float = 10.0
     loop_entries: int = 4
     cell_margin_cm: float = 2.0  # a cell counts as entered this far inside it
-    turn_min_deg: float = 45.0
-    settle_rate_deg_s: float = 5.0  # slower than this, the heading has settled
+    turn_check_min_deg: float = 45.0  # in-place turns of the wheels this large are checked
+    turn_tolerance_deg: float = 10.0  # the body may turn this much less than the wheels
 
 
 def ordinal(n: int) -> str:
     """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st."""
     suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
     return f"{n}{suffix}"
+
+
+def route_corners(route: Sequence[Cell]) -> tuple[int, ...]:
+    """The indices of the route cells where the direction of travel changes."""
+    steps = [(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(route)]
+    return tuple(i for i in range(1, len(steps)) if steps[i] != steps[i - 1])
+
+
+def turn_phrase(turn: int, corners: int) -> str:
+    """'at 2nd turn'; past the route's last corner, 'after the last (6th) turn'."""
+    if 0 < corners < turn:
+        return f"after the last ({ordinal(corners)}) turn"
+    return f"at {ordinal(turn)} turn"
+
+
+def fault_detail(fault: dict[str, Any]) -> str:
+    """A fault's `what` as the parenthesis of a reason: 'turned 23° of 90°, slipped'."""
+    what = str(fault["what"])
+    head, _, tail = what.rpartition(" (")
+    return f"{head}, {tail[:-1]}" if head and tail.endswith(")") else what
 
 
 def _moved(since: tuple[float, float, float], x: float, y: float) -> float:
@@ -55,11 +101,6 @@ def _moved(since: tuple[float, float, float], x: float, y: float) -> float:
 def _where(x: float, y: float, heading_deg: float) -> dict[str, Any]:
     """A verdict's details: where the robot was."""
     return {"x_cm": round(x, 2), "y_cm": round(y, 2), "heading_deg": round(heading_deg, 1)}
-
-
-def angle_diff(a_deg: float, b_deg: float) -> float:
-    """a - b, wrapped to [-180, 180)."""
-    return (a_deg - b_deg + 180.0) % 360.0 - 180.0
 
 
 class Referee:
@@ -73,16 +114,38 @@ class Referee:
     ) -> None:
         self.maze = maze
         self.rules = rules or Rules()
-        self.turns = 0
         self.verdict: Verdict | None = None
-        x, y, heading_deg = start
-        self._last_deg = heading_deg
-        self._unwrapped_deg = self._settled_deg = 0.0  # turned since the start
+        x, y, _ = start
         self._pressed: tuple[float, float, float] | None = None  # since when, and where
         self.contact_s = 0.0  # time spent pressed against walls, blocked or scraping
         self._anchor = (0.0, x, y)
         self._cell: tuple[int, int] | None = None
         self.entries: dict[tuple[tuple[int, int], int], int] = {}
+        self.route = maze.route()
+        self._route_index = {cell: i for i, cell in enumerate(self.route)}
+        self.corners = route_corners(self.route)
+        self.progress = 0  # the highest route index entered
+        self.faults: list[dict[str, Any]] = []
+        self._success = "reached_goal" if maze.goal_cells else "escaped"
+
+    @property
+    def route_turns(self) -> int:
+        """How many corners the route has: the turns a faultless run makes."""
+        return len(self.corners)
+
+    def route_turn(self) -> int:
+        """The route turn the robot is at: 1 + the corners before its progress."""
+        return 1 + bisect_left(self.corners, self.progress)
+
+    def fault(self, kind: str, time_s: float, x: float, y: float, what: str, **keys: Any) -> None:
+        """Record a fault the simulator knows of (until the verdict; the first MAX_FAULTS)."""
+        if self.verdict is None and len(self.faults) < MAX_FAULTS:
+            where = {"x_cm": round(x, 2), "y_cm": round(y, 2)}
+            self.faults.append(
+                {"kind": kind, "t": round(time_s, 6), "route_turn": self.route_turn()}
+                | where
+                | {"what": what, **keys}
+            )
 
     def observe(
         self, time_s: float, pose: tuple[float, float, float], wall_force_n: float
@@ -90,12 +153,20 @@ class Referee:
         """Judge one sample: the pose (cm, cm, deg) and the walls' push on the robot (N)."""
         if self.verdict is not None:
             return self.verdict
-        r = self.rules
         x, y, heading_deg = pose
-        self._count_turns(heading_deg)
         escaped = self._escaped(time_s, x, y, heading_deg)
         if escaped is not None:
             return escaped
+        blocked = self._blocked(time_s, x, y, heading_deg, wall_force_n)
+        if blocked is not None:
+            return blocked
+        return self._track(time_s, x, y, heading_deg)
+
+    def _blocked(
+        self, time_s: float, x: float, y: float, heading_deg: float, wall_force_n: float
+    ) -> Verdict | None:
+        """A collision or a stuck robot, else None."""
+        r = self.rules
         if wall_force_n > r.collision_force_n:
             self.contact_s += r.sample_period_s
             if self._pressed is None or _moved(self._pressed, x, y) >= r.collision_travel_cm:
@@ -118,19 +189,25 @@ class Referee:
                 _where(x, y, heading_deg),
                 f"moved less than {r.stuck_distance_cm:g} cm in {r.stuck_time_s:g} s",
             )
-        cell = self._entered_cell(x, y)
-        if cell is not None:
-            key = (cell, round(heading_deg / 90.0) % 4)
-            self.entries[key] = count = self.entries.get(key, 0) + 1
-            if count >= r.loop_entries:
-                heading = ("east", "north", "west", "south")[key[1]]
-                return self._fail(
-                    "loop",
-                    time_s,
-                    {**_where(x, y, heading_deg), "cell": list(cell)},
-                    f"entered cell {cell} heading {heading} {count} times",
-                )
         return None
+
+    def _track(self, time_s: float, x: float, y: float, heading_deg: float) -> Verdict | None:
+        """Cell entries: route progress, and a loop when one repeats too often."""
+        cell = self._entered_cell(x, y)
+        if cell is None:
+            return None
+        self.progress = max(self.progress, self._route_index.get(cell, 0))
+        key = (cell, round(heading_deg / 90.0) % 4)
+        self.entries[key] = count = self.entries.get(key, 0) + 1
+        if count < self.rules.loop_entries:
+            return None
+        heading = ("east", "north", "west", "south")[key[1]]
+        return self._fail(
+            "loop",
+            time_s,
+            {**_where(x, y, heading_deg), "cell": list(cell)},
+            f"entered cell {cell} heading {heading} {count} times",
+        )
 
     def judge_end(self, time_s: float, pose: tuple[float, float, float]) -> Verdict:
         """The tree has ended the run: escaped if the robot is out, else a false exit."""
@@ -148,23 +225,20 @@ class Referee:
             f"the tree stopped, taking the robot to be out, in cell {cell}",
         )
 
+    def judge_ending(
+        self, ending: Verdict, time_s: float, pose: tuple[float, float, float]
+    ) -> Verdict:
+        """The runner's ending (a tree success, a tree failure, a timeout), judged."""
+        if self.verdict is not None or ending.outcome in SUCCESS_OUTCOMES:
+            return self.judge_end(time_s, pose)
+        x, y, heading_deg = pose
+        return self._fail(ending.outcome, time_s, _where(x, y, heading_deg), ending.reason)
+
     def _escaped(self, time_s: float, x: float, y: float, heading_deg: float) -> Verdict | None:
         if not self.maze.is_escaped(x, y):
             return None
-        return self._end(
-            "escaped", time_s, _where(x, y, heading_deg), f"escaped after {self.turns} turns"
-        )
-
-    def _count_turns(self, heading_deg: float) -> None:
-        r = self.rules
-        step = angle_diff(heading_deg, self._last_deg)
-        self._last_deg = heading_deg
-        self._unwrapped_deg += step  # so that a 270 degree turn is not a 90 the other way
-        if abs(step) < r.settle_rate_deg_s * r.sample_period_s:
-            change = abs(self._unwrapped_deg - self._settled_deg)
-            if change >= r.turn_min_deg:
-                self.turns += max(1, round(change / 90.0))
-                self._settled_deg = self._unwrapped_deg
+        outcome = self._success
+        return self._end(outcome, time_s, _where(x, y, heading_deg), _WORDS[outcome], 0)
 
     def _entered_cell(self, x: float, y: float) -> tuple[int, int] | None:
         """The cell the robot has just entered (well inside it), else None."""
@@ -179,24 +253,29 @@ class Referee:
         return cell
 
     def _fail(self, outcome: str, time_s: float, details: dict[str, Any], what: str) -> Verdict:
-        turn = self.turns + 1
-        return self._end(
-            outcome, time_s, details, f"failed at {ordinal(turn)} turn: {outcome} ({what})", turn
-        )
+        """A failure, explained by its cause: the first fault, else what the outcome implies."""
+        # a tree failure's `what` is its own reason ("the tree failed at ..."), no parentheses
+        ending = what if outcome == "failed" else f"{_WORDS.get(outcome, outcome)} ({what})"
+        if self.faults:
+            first = self.faults[0]
+            cause, detail, turn = first["kind"], fault_detail(first), first["route_turn"]
+            story = f"{cause} ({detail}), then {ending}"
+        else:
+            cause = _CAUSE_WITHOUT_FAULT.get(outcome, "tree failure")
+            detail, turn = ("" if cause == _DRIFT else what), self.route_turn()
+            story = f"{cause}, then {ending}" if cause == _DRIFT else ending
+        reason = f"failed {turn_phrase(turn, self.route_turns)}: {story}"
+        details = {**details, "cause": cause, "cause_detail": detail}
+        return self._end(outcome, time_s, details, reason, turn)
 
     def _end(
-        self,
-        outcome: str,
-        time_s: float,
-        details: dict[str, Any],
-        reason: str,
-        turn: int | None = None,
+        self, outcome: str, time_s: float, details: dict[str, Any], reason: str, turn: int
     ) -> Verdict:
         self.verdict = Verdict(
             outcome=outcome,
             reason=f"{reason} at {time_s:.2f} s",
             time_s=round(time_s, 6),
-            turn=self.turns if turn is None else turn,
+            turn=turn,
             details=details,
         )
         return self.verdict

@@ -7,7 +7,8 @@ echo wins; nothing within `max_range_cm` reads 255.0, as on the EV3. Closer than
 `min_range_cm` reads `min_range_cm`. The distance gets Gaussian noise with a sigma
 proportional to it and is rounded to the sensor's resolution. A misread (probability
 `misread_probability`) replaces the reading by 255.0 or by a uniformly random distance, with
-equal odds.
+equal odds; `true_reading` then holds what the sensor would have read without it (the
+noise-free echo, quantised), else the reading itself.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ class Ultrasonic:
         self.rays = [(math.cos(a), math.sin(a)) for a in angles]  # unit vectors, robot frame
         self._min_cos_incidence = math.cos(math.radians(model.max_incidence_deg))
         self.reading = NOTHING_IN_RANGE_CM
+        self.true_reading = NOTHING_IN_RANGE_CM
         self.misreads = 0  # spurious readings so far, for the verdict's details
 
     def echo_cm(self, x: float, y: float, angle_rad: float) -> float | None:
@@ -76,18 +78,20 @@ class Ultrasonic:
                 self.reading = NOTHING_IN_RANGE_CM
             else:
                 self.reading = self._quantised(rng.uniform(m.min_range_cm, m.max_range_cm))
+            self.true_reading = self._as_read(self.echo_cm(x, y, angle_rad))  # draws nothing
             return self.reading
         distance = self.echo_cm(x, y, angle_rad)
-        if distance is None:
-            self.reading = NOTHING_IN_RANGE_CM
-            return self.reading
-        if m.noise_fraction > 0.0:
+        if distance is not None and m.noise_fraction > 0.0:
             distance += rng.gauss(0.0, m.noise_fraction * distance)
-        if distance > m.max_range_cm:
-            self.reading = NOTHING_IN_RANGE_CM
-        else:
-            self.reading = self._quantised(max(distance, m.min_range_cm))
+        self.reading = self.true_reading = self._as_read(distance)
         return self.reading
+
+    def _as_read(self, distance: float | None) -> float:
+        """What the sensor reports for a distance: 255.0 for none or out of range."""
+        m = self.model
+        if distance is None or distance > m.max_range_cm:
+            return NOTHING_IN_RANGE_CM
+        return self._quantised(max(distance, m.min_range_cm))
 
     def _quantised(self, distance: float) -> float:
         resolution = self.model.resolution_cm
