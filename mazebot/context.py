@@ -53,23 +53,26 @@ class RunContext:
     def decide(
         self, node: str, sensors: Sequence[str], test: Callable[[Mapping[str, float]], bool]
     ) -> bool:
-        """`test` on this tick's readings of `sensors` (each read when `test` asks). Where the
-        backend knows a reading it used to be a misread, `test` runs again on the true
+        """`test` on this tick's readings of `sensors` (each read when `test` asks). When a
+        reading it used is a misread the backend knows of, `test` runs again on the true
         distances; if that decides otherwise, the backend is told (`Robot.misled`) of each
-        misread sensor."""
+        sensor whose reading differed from the truth."""
         read = _Readings(self.distance, sensors)
         decided = test(read)
-        misread: dict[str, float] = {}
-        for sensor, value in read.read.items():
-            true = self.robot.true_distance_cm(sensor)
-            if true is not None and true != value:
-                misread[sensor] = checked_reading(sensor, true)
-        if misread:
-            truth = _Readings(lambda s: misread[s] if s in misread else self.distance(s), sensors)
-            if test(truth) != decided:
-                for sensor, true in misread.items():
-                    self.robot.misled(sensor, read[sensor], true, node)
+        if all(self._truth(s) == value for s, value in read.read.items()):
+            return decided
+        truth = _Readings(self._truth, sensors)
+        if test(truth) != decided:
+            for sensor, true in truth.read.items():
+                reading = self.distance(sensor)
+                if true != reading:
+                    self.robot.misled(sensor, reading, true, node)
         return decided
+
+    def _truth(self, sensor: str) -> float:
+        """What a sensor would have read without a misread: its reading where unknown."""
+        true = self.robot.true_distance_cm(sensor)
+        return self.distance(sensor) if true is None else checked_reading(sensor, true)
 
     def drive(self, speed_cm_s: float, turn_deg_s: float = 0.0) -> None:
         """Drive forward at a speed while turning at a rate (CCW positive)."""
