@@ -607,13 +607,14 @@ def _by_count(counts: Counter[str]) -> dict[str, int]:
 
 
 def cause_groups(rows: Sequence[TrialRow]) -> list[CauseGroup]:
-    """The trials grouped by (result, cause, route turn), in the order of their first
-    trial; every success is one group."""
+    """The trials grouped by (result, cause, route turn): the successes (one group), then
+    the failures, the most frequent group first (ties: the one with the earlier trial)."""
     groups: dict[tuple[str, str | None, int | None], list[int]] = {}
     for row in rows:
         key = ("success", None, None) if row.succeeded else _failure_key(row)
         groups.setdefault(key, []).append(row.trial)
-    return [CauseGroup(*key, trials) for key, trials in groups.items()]
+    found = [CauseGroup(*key, trials) for key, trials in groups.items()]
+    return sorted(found, key=lambda g: (g.result != "success", -g.count, g.trials[0]))
 
 
 def _failure_key(row: TrialRow) -> tuple[str, str | None, int | None]:
@@ -736,7 +737,7 @@ def _remarks(row: TrialRow) -> str:
 def _markdown(table: list[list[str]], right: tuple[bool, ...]) -> str:
     """A Markdown table; the columns `right` is true for aligned to the right."""
     cells = [[c.replace("|", "\\|") for c in line] for line in table]
-    widths = [max(len(line[k]) for line in cells) for k in range(len(cells[0]))]
+    widths = [max(3, *(len(line[k]) for line in cells)) for k in range(len(cells[0]))]
 
     def line(values: list[str]) -> str:
         padded = (

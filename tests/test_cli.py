@@ -381,4 +381,5 @@ def test_trials_prints_the_cause_table_after_the_trials(capsys) -> None:
     assert main(MOCK_TRIALS) == 0
     out = capsys.readouterr().out
     assert out.index("| Trial ") < out.index("| Trials ") < out.index("- escaped: 2 of 2")
-    assert "| 1, 2   | success | -       | 2 |" in out
+    cells = [[c.strip() for c in line.split("|")[1:-1]] for line in out.splitlines()]
+    assert ["1, 2", "success", "-", "2"] in cells
