@@ -599,3 +599,51 @@ def test_an_alarm_the_runner_did_not_set_does_not_cut_the_run_short(
         outcome = run_tree(compiled, robot)
     assert (outcome.outcome, outcome.reason) == ("interrupted", "stopped by SIGINT")
     assert StraySignals.halted  # the shutdown went on to halt the tree
+
+
+def test_a_callers_alarm_outlives_a_run_without_signals(make_tree, make_mock, run_tree) -> None:
+    """The runner touches the real-time timer only once it armed it itself."""
+    signal.setitimer(signal.ITIMER_REAL, 3600.0)
+    try:
+        outcome = run_tree(make_tree(tree(HOLD)), make_mock(OPEN), tick_s=0.25, time_limit_s=0.5)
+        assert outcome.outcome == "timeout"
+        delay, _interval = signal.getitimer(signal.ITIMER_REAL)
+        assert 3000.0 < delay <= 3600.0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+
+class SecondCtrlCInHalt(Leaf):
+    """Drive; on the second tick send Ctrl-C; when halted, send the second and hang."""
+
+    category = "action"
+    halt_returned: bool | None = None
+
+    def update(self) -> Status:
+        self.ctx.drive(10.0)
+        if self.status == Status.RUNNING:
+            signal.raise_signal(signal.SIGINT)
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            SecondCtrlCInHalt.halt_returned = False
+            signal.raise_signal(signal.SIGINT)
+            busy(10.0)
+            SecondCtrlCInHalt.halt_returned = True
+
+
+def test_a_second_ctrl_c_during_a_hanging_halt_cuts_it_short_at_once(
+    with_node, make_mock, run_tree, monkeypatch
+) -> None:
+    """Once the motors are stopped, a second Ctrl-C is obeyed at once, long before the
+    grace (made 60 s here) would cut the halt short."""
+    monkeypatch.setattr(runner_module, "GRACE_S", 60.0)
+    SecondCtrlCInHalt.halt_returned = None
+    robot = make_mock(OPEN)
+    with restored_sigint():
+        outcome = run_tree(with_node(SecondCtrlCInHalt), robot)
+    assert (outcome.outcome, outcome.reason) == ("interrupted", "stopped by SIGINT")
+    assert SecondCtrlCInHalt.halt_returned is False
+    assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
