@@ -1,7 +1,7 @@
 """The `mazebot plot` command: draw a saved trace as a plot, and as a GIF if asked.
 
 `add_plot_command(command)` adds it to the command line, given the factory that makes a
-subcommand's parser from its name and summary (or an argparse subparsers object). The
+subcommand's parser from its name and summary (the command line's `command`). The
 drawing itself is `mazebot.plot` and `mazebot.animate`; this module only parses and runs.
 """
 
@@ -10,21 +10,15 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 SUMMARY = "draw a saved trace (mazebot run --trace FILE): the plot, and an animation if asked"
 
 ParserFactory = Callable[[str, str], argparse.ArgumentParser]
 
 
-def add_plot_command(command: ParserFactory | Any) -> argparse.ArgumentParser:
+def add_plot_command(command: ParserFactory) -> argparse.ArgumentParser:
     """Add `plot TRACE [-o FILE] [--gif FILE]`; its handler is `args.command`."""
-    if hasattr(command, "add_parser"):  # argparse's subparsers object
-        plot = command.add_parser(
-            "plot", help=SUMMARY, description=SUMMARY[:1].upper() + SUMMARY[1:] + "."
-        )
-    else:
-        plot = command("plot", SUMMARY)
+    plot = command("plot", SUMMARY)
     plot.add_argument("trace", metavar="TRACE", help="a trace file, one JSON line a tick")
     plot.add_argument(
         "-o",

@@ -20,7 +20,8 @@ from mazebot.plot_command import add_plot_command, output_path
 
 def parse(*argv: str) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mazebot")
-    add_plot_command(parser.add_subparsers(required=True))
+    sub = parser.add_subparsers(required=True)
+    add_plot_command(lambda name, _summary: sub.add_parser(name))
     return parser.parse_args(["plot", *argv])
 
 
@@ -141,17 +142,11 @@ def test_the_command_factory_of_the_cli_is_used_as_given() -> None:
     assert {"-o", "--output", "--gif"} <= set(parser._option_string_actions)
 
 
-def test_mazebot_plot_exits_2_on_bad_input_once_wired(
+def test_mazebot_plot_exits_2_on_bad_input(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from mazebot.cli import main
 
-    try:
-        main(["plot", "--help"])
-    except SystemExit as done:
-        if done.code != 0:
-            pytest.skip("mazebot.cli has no plot command yet")
-    capsys.readouterr()
     assert main(["plot", str(tmp_path / "nope.jsonl")]) == 2
     assert (
         capsys.readouterr().err
