@@ -44,6 +44,7 @@ from mazebot.cli import EXIT_BAD_INPUT, EXIT_FAULT, main
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.profile import load_profile
+from mazebot.trials import ordinal
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -334,6 +335,34 @@ def port_default(nodes: list[dict[str, Any]], node: str, port: str) -> float:
     return next(p["default"] for p in entry["ports"] if p["name"] == port)
 
 
+def first_table(lines: list[str], start: str = "|") -> str:
+    """The first Markdown table of the output whose first line starts with `start`."""
+    first = next(i for i, line in enumerate(lines) if line.startswith(start))
+    end = next((i for i in range(first, len(lines)) if not lines[i].startswith("|")), len(lines))
+    return "\n".join(lines[first:end])
+
+
+def remarks_of(outcome: dict[str, Any]) -> str:
+    """The trials table's Remarks of a run's --json outcome: 'failed at 2nd turn (cause)'."""
+    return f"failed at {ordinal(outcome['failed_at_turn'])} turn ({outcome['details']['cause']})"
+
+
+def cause_trials(result: Result, cause: str, turn: int) -> list[int]:
+    """The trials of a collision's cause table row in a trials --json."""
+    (summary,) = result.json["summary"]
+    (group,) = [
+        g
+        for g in summary["causes"]
+        if (g["result"], g["cause"], g["turn"]) == ("collision", cause, turn)
+    ]
+    return list(group["trials"])
+
+
+def counterparts(misread: list[int], slipped: list[int]) -> tuple[str, ...]:
+    """The trials of the paper's two failures, and the seeds of the second's."""
+    return tuple(str(n) for n in (*misread, *slipped, *(t - 1 for t in slipped)))
+
+
 def summary_lines(result: Result) -> tuple[str, ...]:
     return tuple(line for line in result.lines if line.startswith("- "))
 
@@ -387,6 +416,9 @@ BACKTRACK_20 = (
     "mazebot trials trees/hill_climb_backtrack.yaml --maze mazes/paper.yaml mazes/dead_end.yaml"
     " -n 20"
 )
+BUMPER_FAILURE = "failed at 2nd turn: drift into a wall, then collision"
+ABLATIONS = ("ultrasonic.misread_probability=0", "motor.turn_slip_probability=0")
+"""--model: slips only, misreads only."""
 MAIN_RUN = "mazebot run trees/hill_climb.yaml --json"
 MAIN_TRACE = "mazebot run trees/hill_climb.yaml --trace run.jsonl --json"
 BUMPER_TRACE = "mazebot run trees/hill_climb.yaml --robot bumper.yaml --trace run.jsonl --json"
@@ -468,14 +500,15 @@ QUOTES = [
     Quote(
         "docs/simulator.md",
         "mazebot trials trees/hill_climb.yaml --robot bumper.yaml -n 10",
-        r'has (\d+) of (\d+) seeds "(failed at 2nd turn: collision)" at ([\d.]+) to ([\d.]+) s '
-        r"\(seed 1: ([\d.]+) s\)",
+        r'has (\d+) of (\d+) seeds "(failed at 2nd turn: drift into a wall, then collision)" at '
+        r"([\d.]+) to ([\d.]+) s \(seed 1: at the (\w+) turn, ([\d.]+) s\)",
         lambda r: (
-            str(sum(t["reason"].startswith("failed at 2nd turn: collision") for t in trials(r))),
+            str(sum(t["reason"].startswith(BUMPER_FAILURE) for t in trials(r))),
             str(len(trials(r))),
-            "failed at 2nd turn: collision",
+            BUMPER_FAILURE,
             f2(min(t["time_s"] for t in trials(r) if t["seed"] != 1)),
             f2(max(t["time_s"] for t in trials(r) if t["seed"] != 1)),
+            ordinal(next(t["failed_at_turn"] for t in trials(r) if t["seed"] == 1)),
             f2(next(t["time_s"] for t in trials(r) if t["seed"] == 1)),
         ),
         runs=("mazebot trials trees/hill_climb.yaml --robot bumper.yaml -n 10 --json",),
@@ -599,7 +632,7 @@ QUOTES = [
         "docs/results.md",
         "mazebot trials trees/hill_climb.yaml -n 10 --preset paper --seed 0",
         r"prints the same first 10 trials:\)\n\n(\|.*?)\n\n",
-        lambda r: table_rows("\n".join(ln for ln in r.lines if ln.startswith("|"))),
+        lambda r: table_rows(first_table(r.lines)),
         runs=("mazebot trials trees/hill_climb.yaml -n 10 --preset paper --seed 0",),
         raw=True,
     ),
@@ -607,7 +640,7 @@ QUOTES = [
         "docs/results.md",
         "mazebot run trees/hill_climb.yaml --preset paper --seed 1 --plot t2.png",
         r"\| 2 \| collision \| - \| (.*?) \|",
-        lambda r: (r.json["reason"],),
+        lambda r: (remarks_of(r.json),),
         runs=("mazebot run trees/hill_climb.yaml --preset paper --seed 1 --json",),
     ),
     Quote(
@@ -619,28 +652,39 @@ QUOTES = [
     ),
     Quote(
         "docs/results.md",
-        "mazebot run trees/hill_climb.yaml --preset paper --seed",
-        r'a false front reading stops the robot short .{0,160}?"(failed at 2nd turn)" \(seed 42\)'
-        r'.{0,120}?\(seeds (\d+), (\d+), (\d+), (\d+); the referee says "(failed at 5th turn)"\)',
-        lambda *rs: (
-            str(only(r.json["reason"].split(":")[0] for r in rs[:1])),
-            "57",
-            "62",
-            "81",
-            "83",
-            str(only(r.json["reason"].split(":")[0] for r in rs[1:])),
+        PAPER_100,
+        r'its trial 1, "failed at 2nd turn \(sensor misread\)", are trials (\d+), (\d+), (\d+) and '
+        r'(\d+) here; its trial 2, "failed at 4th turn \(incomplete turn\)", are trials (\d+), '
+        r"(\d+), (\d+) and (\d+) \(seeds (\d+), (\d+), (\d+), (\d+):",
+        lambda r: counterparts(
+            cause_trials(r, "sensor misread", 2), cause_trials(r, "incomplete turn", 4)
         ),
-        runs=tuple(
-            f"mazebot run trees/hill_climb.yaml --preset paper --seed {s} --json"
-            for s in (42, 57, 62, 81, 83)
-        ),
+        runs=(PAPER_100 + " --json",),
+    ),
+    Quote(
+        "docs/results.md",
+        PAPER_100,
+        r"and as this grid:\n\n```\n(.*?)\n```",
+        lambda r: table_rows(first_table(r.lines, "| cause")),
+        runs=(PAPER_100,),
+        raw=True,
+    ),
+    Quote(
+        "docs/results.md",
+        PAPER_100,
+        r"(\d+) of the (\d+) runs have one \(a row's `slipped_turns`\)",
+        lambda r: (str(sum(t["slipped_turns"] > 0 for t in trials(r))), str(len(trials(r)))),
+        runs=(PAPER_100 + " --json",),
     ),
     Quote(
         "docs/results.md",
         "mazebot run trees/hill_climb_backtrack.yaml --maze mazes/dead_end.yaml",
-        r"says (\d+): `mazebot run trees/hill_climb_backtrack.yaml --maze mazes/dead_end.yaml` "
-        r'"escaped after (\d+) turns"',
-        lambda r: re.findall(r"after (\d+) turns", r.json["reason"]) * 2,
+        r"in the table as in the reason: `mazebot run trees/hill_climb_backtrack.yaml --maze "
+        r'mazes/dead_end.yaml` "escaped after (\d+) turns"',
+        lambda r: tuple(
+            n if n == str(r.json["turns"]) else f"{n}, not the {r.json['turns']} turns"
+            for n in re.findall(r"after (\d+) turns", r.json["reason"])
+        ),
         runs=("mazebot run trees/hill_climb_backtrack.yaml --maze mazes/dead_end.yaml --json",),
     ),
     Quote(
@@ -661,7 +705,8 @@ QUOTES = [
     Quote(
         "docs/results.md",
         PAPER_100,
-        r"the median escape time is ([\d.]+) s; the referee's \"failed at Nth turn\" has N: "
+        r"the median escape time is ([\d.]+) s; the route turn of a failure's cause "
+        r"\(\"failed at Nth turn\"\) has N: "
         r"(.*?)\. (\d+) of the (\d+) escapes are clean: (\d+) turns in ([\d.]+) to ([\d.]+) s "
         r"\(([\d.]+) ± ([\d.]+) s, (\d+) cm\), the paper's \"about 37 s\"\. The other (\d+) met "
         r"a misread or a slip and survived it: (\d+) within 42 s, (\d+) in ([\d.]+) to ([\d.]+) s "
@@ -688,11 +733,12 @@ QUOTES = [
     ),
     Quote(
         "docs/results.md",
-        "mazebot trials trees/hill_climb.yaml -n 100 --preset paper --seed 0 --robot slips_only.yaml",
-        r"\(slips only\) fail (\d+) times in 100, with `turn_slip_probability: 0` \(misreads "
+        "mazebot trials trees/hill_climb.yaml -n 100 --preset paper --seed 0 --model "
+        "ultrasonic.misread_probability=0",
+        r"\(slips only\) fail (\d+) times in 100, with the slips switched off \(misreads "
         r"only\) (\d+) times",
         lambda *rs: tuple(str(len(trials(r)) - len(escapes(r))) for r in rs),
-        runs=tuple(f"{PAPER_100} --robot {p}.yaml --json" for p in ("slips_only", "misreads_only")),
+        runs=tuple(f"{PAPER_100} --model {m} --json" for m in ABLATIONS),
     ),
     Quote(
         "docs/results.md",
@@ -719,10 +765,15 @@ QUOTES = [
     Quote(
         "docs/results.md",
         DEAD_END_20,
-        r'all (\d+) "(failed at 3rd turn: collision)" at ([\d.]+) s',
+        r'all (\d+) "(failed at 1st turn: drift into a wall)" at ([\d.]+) s',
         lambda r: (
-            str(sum(t["reason"].startswith("failed at 3rd turn: collision") for t in trials(r))),
-            "failed at 3rd turn: collision",
+            str(
+                sum(
+                    t["reason"].startswith("failed at 1st turn: drift into a wall")
+                    for t in trials(r)
+                )
+            ),
+            "failed at 1st turn: drift into a wall",
             str(only(f2(t["time_s"]) for t in trials(r))),
         ),
         runs=(DEAD_END_20 + " --json",),
