@@ -15,7 +15,7 @@ from mazebot.cli import _parser, main
 from mazebot.profile import load_profile
 from mazebot.shipped import DEFAULT_ROBOT
 
-COMMANDS = ("run", "trials", "validate", "nodes", "export", "examples")
+COMMANDS = ("run", "trials", "plot", "validate", "nodes", "export", "examples")
 
 
 def _commands() -> dict[str, argparse.ArgumentParser]:
