@@ -32,7 +32,7 @@ from mazebot.errors import MazebotError, RunFault
 from mazebot.outcome import Outcome
 
 if TYPE_CHECKING:
-    from mazebot.session import RunSettings
+    from mazebot.settings import RunSettings
 
 EXIT_BAD_INPUT = 2
 EXIT_FAULT = 3
@@ -513,7 +513,7 @@ def _overrides(assignments: Sequence[str]) -> dict[str, Any]:
 
 def _settings(args: argparse.Namespace) -> RunSettings:
     from mazebot.profile import parse_model_overrides
-    from mazebot.session import RunSettings
+    from mazebot.settings import RunSettings
     from mazebot.shipped import find
 
     return RunSettings(

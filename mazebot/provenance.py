@@ -8,10 +8,9 @@ from __future__ import annotations
 
 from functools import cache
 from importlib import metadata
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from mazebot.session import RunSettings
+from mazebot.settings import RunSettings
 
 PACKAGES = ("mazebot", "py_trees", "pymunk")
 """The distributions whose versions decide a run's numbers."""

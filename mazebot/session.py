@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
-
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError, Problem, RunFault
 from mazebot.kinematics import Kinematics
@@ -14,27 +11,8 @@ from mazebot.provenance import provenance
 from mazebot.registry import Registry, default_registry
 from mazebot.robot import BackendOptions
 from mazebot.runner import Runner
-from mazebot.shipped import DEFAULT_ROBOT
+from mazebot.settings import RunSettings
 from mazebot.trace import TraceWriter
-
-
-@dataclass(frozen=True)
-class RunSettings:
-    """Everything that decides a run."""
-
-    tree: str
-    backend: str = "sim"
-    maze: str | None = None
-    robot: str = str(DEFAULT_ROBOT)
-    scenario: str | None = None
-    seed: int = 0
-    preset: str | None = None
-    address: str | None = None
-    overrides: dict[str, Any] = field(default_factory=dict)
-    model: dict[str, float] = field(default_factory=dict)  # --model: section.field -> number
-    tick_s: float = 0.05
-    time_limit_s: float = 300.0
-    trace: str | None = None
 
 
 class TraceFailed(RunFault):

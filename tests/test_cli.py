@@ -14,7 +14,7 @@ import pytest
 from mazebot import cli
 from mazebot.cli import EXIT_CLOSED_PIPE, _parser, main, run_title
 from mazebot.registry import Registry
-from mazebot.session import RunSettings
+from mazebot.settings import RunSettings
 from mazebot.validate import kind_of
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from mazebot.cli import _parser, _settings, main
 from mazebot.provenance import PACKAGES, provenance, versions
-from mazebot.session import RunSettings
+from mazebot.settings import RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
 TREE = str(ROOT / "trees" / "hill_climb.yaml")

@@ -20,7 +20,7 @@ import mazebot.trials as trials
 from mazebot.errors import MazebotError
 from mazebot.outcome import Outcome
 from mazebot.registry import default_registry
-from mazebot.session import RunSettings
+from mazebot.settings import RunSettings
 from mazebot.stats import Spread, wilson_interval
 from mazebot.trials import (
     TrialRow,
@@ -150,7 +150,7 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) ->
     script.write_text(
         textwrap.dedent(
             f"""
-            from mazebot.session import RunSettings
+            from mazebot.settings import RunSettings
             from mazebot.trials import TrialsInterrupted, run_trials
 
             def finished(row):

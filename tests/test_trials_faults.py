@@ -29,7 +29,7 @@ import pytest
 import mazebot.registry
 import mazebot.trials as trials
 from mazebot.cli import _parser, _settings, main
-from mazebot.session import RunSettings
+from mazebot.settings import RunSettings
 from mazebot.trials import TrialRow, format_table, replay_command, run_trials, summarise, to_json
 
 ROOT = Path(__file__).resolve().parents[1]
