@@ -161,19 +161,19 @@ def model_key(key: str) -> tuple[str, str]:
     return section, name
 
 
-def check_model_value(key: str, value: float) -> float:
+def check_model_value(key: str, value: float, given: str | None = None) -> float:
     """`value` for `--model` key `key`, within the field's range (a whole number where the
-    field is one); MazebotError says the range."""
+    field is one); MazebotError quotes the flag as `given` (KEY=VALUE) and says the range."""
+    given = given or f"{key}={value:g}"
     section, name = model_key(key)
     (f,) = [f for f in dataclasses.fields(MODEL_SECTIONS[section]) if f.name == name]
     whole = isinstance(f.default, int)
     bounds: Range = f.metadata["range"]
     if whole and not float(value).is_integer():
-        raise MazebotError(
-            f"--model {key}={value:g}: '{section}.{name}' takes a whole number {bounds}"
-        )
+        raise MazebotError(f"--model {given}: '{section}.{name}' takes a whole number {bounds}")
     if problem := bounds.problem(f"{section}.{name}", value, whole):
-        raise MazebotError(f"--model {key}={value:g}: {problem} ({bounds})")
+        shown = problem if str(bounds) in problem else f"{problem} ({bounds})"
+        raise MazebotError(f"--model {given}: {shown}")
     return int(value) if whole else float(value)
 
 
@@ -193,7 +193,7 @@ def parse_model_overrides(assignments: list[str]) -> dict[str, float]:
         except ValueError:
             raise MazebotError(f"--model {text}: expected a number, got {raw.strip()!r}") from None
         section, name = model_key(key)
-        overrides[f"{section}.{name}"] = check_model_value(key, value)
+        overrides[f"{section}.{name}"] = check_model_value(key, value, text.strip())
     return overrides
 
 

@@ -92,6 +92,30 @@ ADDRESS = "expected HOST or HOST:PORT, e.g. ev3dev.local or 192.168.1.20:18812"
             "unknown preset 'pape' (expected one of: default, paper); did you mean 'paper'?",
         ),
         (["run", "hill_climb", "--preset", "nope"], "unknown preset 'nope'"),  # the sim too
+        (
+            [*RUN, "--model", "ultrasonic.misread_probability=nan"],
+            "--model ultrasonic.misread_probability=nan: 'ultrasonic_model.misread_probability' "
+            "must be a finite number from 0 to 1, got nan",
+        ),
+        (
+            [*TRIALS, "-n", "2", "--model", "motor.turn_slip_fraction=-inf"],
+            "--model motor.turn_slip_fraction=-inf: 'motor_model.turn_slip_fraction' must be a "
+            "finite number from 0 to 1, got -inf",
+        ),
+        (
+            [*RUN, "--model", "ultrasonic.rays=1" + "0" * 400],
+            "'ultrasonic_model.rays' takes a whole number from 1 to 100",
+        ),
+        (
+            [*RUN, "--model", "ultrasonic.rays=1000000000"],
+            "'ultrasonic_model.rays' must be at most 100, got 1e+09 (from 1 to 100)",
+        ),
+        (
+            [*RUN, "--model", "ultrasonic.update_period_s=-1"],
+            "'ultrasonic_model.update_period_s' must be greater than 0, got -1",
+        ),
+        ([*RUN, "--model", "ultrasonic.rays"], "--model ultrasonic.rays: expected KEY=VALUE"),
+        ([*RUN, "--model", "sonar.rays=3"], "--model sonar.rays: unknown key 'sonar.rays'"),
     ],
 )
 def test_a_number_out_of_range_is_bad_input(
