@@ -661,10 +661,20 @@ def _print_outcome(outcome: Outcome, title: str = "mazebot run") -> None:
         if value is not None:
             table.add_row(key, str(value))
     for key, value in details.items():
-        if isinstance(value, dict):
-            value = ", ".join(f"{k} {v}" for k, v in value.items())
-        table.add_row(f"  {key}", str(value), style="dim")
+        table.add_row(f"  {key}", _shown_detail(value), style="dim")
     _Console().print(table)
+
+
+def _shown_detail(value: Any) -> str:
+    """A detail of the outcome for the table: a mapping on one line, faults one a line."""
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {v}" for k, v in value.items())
+    if isinstance(value, list) and all(isinstance(v, dict) and "what" in v for v in value):
+        lines = [
+            f"{f['t']:g} s, route turn {f['route_turn']}: {f['kind']}, {f['what']}" for f in value
+        ]
+        return "\n".join(lines) or "none"
+    return str(value)
 
 
 def _validate(args: argparse.Namespace) -> int:

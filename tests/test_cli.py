@@ -383,3 +383,19 @@ def test_trials_prints_the_cause_table_after_the_trials(capsys) -> None:
     assert out.index("| Trial ") < out.index("| Trials ") < out.index("- escaped: 2 of 2")
     cells = [[c.strip() for c in line.split("|")[1:-1]] for line in out.splitlines()]
     assert ["1, 2", "success", "-", "2"] in cells
+
+
+def test_the_run_table_shows_each_fault_on_a_line_of_its_own() -> None:
+    from mazebot.cli import _shown_detail
+
+    faults = [
+        {"kind": "sensor misread", "t": 4.85, "route_turn": 1, "what": "left read 255 cm"},
+        {"kind": "incomplete turn", "t": 17.25, "route_turn": 2, "what": "turned 22° of 90°"},
+    ]
+    assert _shown_detail(faults) == (
+        "4.85 s, route turn 1: sensor misread, left read 255 cm\n"
+        "17.25 s, route turn 2: incomplete turn, turned 22° of 90°"
+    )
+    assert _shown_detail([]) == "none"
+    assert _shown_detail({"front": 3, "left": 0}) == "front 3, left 0"
+    assert _shown_detail(6) == "6"
