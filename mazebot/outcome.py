@@ -13,6 +13,19 @@ SUCCESSES = {"escaped": "escaped", "reached_goal": "reached the goal"}
 """The outcomes of a run that did what it should (exit mazes, goal mazes), in words."""
 
 
+def ordinal(n: int) -> str:
+    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st."""
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
+def turn_phrase(turn: int, corners: int) -> str:
+    """'at 2nd turn'; past the route's last corner, 'after the last (6th) turn'."""
+    if 0 < corners < turn:
+        return f"after the last ({ordinal(corners)}) turn"
+    return f"at {ordinal(turn)} turn"
+
+
 def count_turns(turns: int) -> str:
     """'1 turn', '6 turns'."""
     return f"{turns} turn" if turns == 1 else f"{turns} turns"

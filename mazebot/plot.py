@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from mazebot.errors import MazebotError, Problem
 from mazebot.maze import Maze, Wall, load_maze
+from mazebot.outcome import SUCCESSES, count_turns, turn_phrase
 from mazebot.profile import Body, RobotProfile, load_profile
 from mazebot.robot import NOTHING_IN_RANGE_CM
 from mazebot.shipped import DEFAULT_MAZE, DEFAULT_ROBOT, find
@@ -43,8 +44,6 @@ OTHER_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf")
 WALL_COLOUR = "#222222"
 GOAL_COLOUR = "#2ca02c"
 FAILED_COLOUR = "#d62728"
-SUCCESSES = {"escaped": "escaped", "reached_goal": "reached the goal"}
-"""The outcomes that are a success, and how a title says them."""
 FAULT_STYLES = {"incomplete turn": ("X", "#e6550d"), "sensor misread": ("D", "#6a3d9a")}
 """The marker and colour of each kind of fault; a kind not listed is drawn as OTHER_FAULT."""
 OTHER_FAULT = ("o", "#7f7f7f")
@@ -271,23 +270,19 @@ def outcome_text(run: Run) -> str:
     o = run.outcome
     if o is None:
         return f"no outcome (the trace ends at {run.ticks[-1]['t']:.1f} s)"
-    turns = int(o.get("turns") or 0)
-    counted = f"{turns} turn{'' if turns == 1 else 's'}"
+    counted = count_turns(int(o.get("turns") or 0))
     time_s = float(o.get("time_s", run.ticks[-1]["t"]))
     kind = str(o.get("outcome", "unknown"))
     if kind in SUCCESSES:
         return f"{SUCCESSES[kind]} in {time_s:.1f} s, {counted}"
     said = kind.replace("_", " ")
-    cause = (o.get("details") or {}).get("cause")
+    details = o.get("details") or {}
+    cause = details.get("cause")
     why = f": {cause}" if cause and cause != said else ""
     if o.get("failed_at_turn"):
-        return f"{said} at {_ordinal(int(o['failed_at_turn']))} turn{why} ({time_s:.1f} s)"
+        where = turn_phrase(int(o["failed_at_turn"]), int(details.get("route_turns") or 0))
+        return f"{said} {where}{why} ({time_s:.1f} s)"
     return f"{said} after {time_s:.1f} s, {counted}{why}"
-
-
-def _ordinal(n: int) -> str:
-    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
-    return f"{n}{suffix}"
 
 
 # -- the plot

@@ -39,7 +39,7 @@ import yaml
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.maze import load_maze
-from mazebot.outcome import Outcome
+from mazebot.outcome import SUCCESSES, Outcome, ordinal
 from mazebot.provenance import provenance
 from mazebot.registry import default_registry
 from mazebot.session import RunSettings, backend_options, resolved_profile, run
@@ -47,7 +47,6 @@ from mazebot.stats import Spread, wilson_interval
 
 ESCAPED = "escaped"
 REACHED_GOAL = "reached_goal"  # a maze's goal cells reached
-SUCCESSES = (ESCAPED, REACHED_GOAL)
 INTERRUPTED = "interrupted"
 ERROR = "error"  # the trial raised an exception
 HUNG = "hung"  # no result within the wall-clock limit: its worker was killed
@@ -644,12 +643,6 @@ def cause_grid(rows: Sequence[TrialRow]) -> dict[str, dict[str, int]]:
 
 
 # -- output
-
-
-def ordinal(n: int) -> str:
-    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st."""
-    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
-    return f"{n}{suffix}"
 
 
 def format_table(

@@ -43,8 +43,8 @@ from mazebot import cli
 from mazebot.cli import EXIT_BAD_INPUT, EXIT_FAULT, main
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
+from mazebot.outcome import ordinal
 from mazebot.profile import load_profile
-from mazebot.trials import ordinal
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]

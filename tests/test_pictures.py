@@ -326,6 +326,14 @@ def test_a_failed_run_says_where_and_why_in_the_title(tmp_path: Path, paper: Maz
             "timeout after 9.9 s, 4 turns",
         ),
         (
+            {
+                "outcome": "loop",
+                "failed_at_turn": 7,
+                "details": {"cause": "sensor misread", "route_turns": 6},
+            },
+            "loop after the last (6th) turn: sensor misread (9.9 s)",
+        ),
+        (
             {"outcome": "false_exit", "turns": 0, "details": {"cause": "false exit"}},
             "false exit after 9.9 s, 0 turns",
         ),

@@ -273,14 +273,14 @@ def test_a_false_exit_outside_the_grid_has_no_cell() -> None:
     [(1021, "1021st"), (1012, "1012th"), (2113, "2113th"), (101, "101st"), (1002, "1002nd")],
 )
 def test_ordinals_of_large_numbers(n: int, text: str) -> None:
-    from mazebot.backends.sim.referee import ordinal
+    from mazebot.outcome import ordinal
 
     assert ordinal(n) == text
 
 
 @given(n=st.integers(1, 100_000))
 def test_an_ordinal_ends_as_english_says(n: int) -> None:
-    from mazebot.backends.sim.referee import ordinal
+    from mazebot.outcome import ordinal
 
     teens = n % 100 in (11, 12, 13)
     suffix = "th" if teens else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")

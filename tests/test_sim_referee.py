@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 from mazebot.backends.sim import SimRobot
-from mazebot.backends.sim.referee import ordinal
 
 from mazebot.maze import Maze, Pose, Wall, parse_maze
+from mazebot.outcome import ordinal
 from mazebot.profile import load_profile
 
 PROFILE = load_profile("robots/ev3_paper.yaml")

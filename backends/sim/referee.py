@@ -33,6 +33,7 @@ from typing import Any
 
 from mazebot.maze import Maze
 from mazebot.maze_grid import Cell
+from mazebot.outcome import turn_phrase
 from mazebot.robot import Verdict
 
 INCOMPLETE_TURN = "incomplete turn"
@@ -68,23 +69,10 @@ class Rules:
     turn_tolerance_deg: float = 10.0  # the body may turn this much less than the wheels
 
 
-def ordinal(n: int) -> str:
-    """1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st."""
-    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
-    return f"{n}{suffix}"
-
-
 def route_corners(route: Sequence[Cell]) -> tuple[int, ...]:
     """The indices of the route cells where the direction of travel changes."""
     steps = [(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(route)]
     return tuple(i for i in range(1, len(steps)) if steps[i] != steps[i - 1])
-
-
-def turn_phrase(turn: int, corners: int) -> str:
-    """'at 2nd turn'; past the route's last corner, 'after the last (6th) turn'."""
-    if 0 < corners < turn:
-        return f"after the last ({ordinal(corners)}) turn"
-    return f"at {ordinal(turn)} turn"
 
 
 def fault_detail(fault: dict[str, Any]) -> str:
