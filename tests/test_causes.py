@@ -134,6 +134,8 @@ def test_past_the_last_corner_is_after_the_last_turn() -> None:
         (6, 6, "at 6th turn"),
         (7, 6, "after the last (6th) turn"),
         (1, 0, "at 1st turn"),  # a maze without a route (or a straight one)
+        (2, 1, "after the last (1st) turn"),
+        (1, 1, "at 1st turn"),
     ],
 )
 def test_turn_phrases(turn: int, corners: int, phrase: str) -> None:
@@ -349,6 +351,7 @@ def test_every_condition_decides_through_the_context(
     robot = misreading(make_mock, truth)
     run_tree(make_tree(tree(body)), robot)
     assert sorted({sensor for sensor, *_ in robot.told}) == told  # the mock tells every tick
+    assert {name for *_, name in robot.told} == ({"Main"} if told else set())  # by name
 
 
 def test_both_sensors_misread_are_told_when_together_they_flip(make_mock) -> None:
@@ -589,3 +592,41 @@ def test_a_success_ending_is_judged_as_the_tree_ending_the_run() -> None:
     inside = Referee(box(), (60.0, 60.0, 0.0))
     verdict = inside.judge_ending(Verdict("escaped", "the tree succeeded"), 2.0, (60, 60, 0))
     assert verdict.outcome == "false_exit"
+
+
+@pytest.mark.parametrize(
+    ("what", "detail"),
+    [
+        ("turned 22° of 90° (slipped)", "turned 22° of 90°, slipped"),
+        (
+            "left read 255 cm, truly 9.2 cm (SensorGreater)",
+            "left read 255 cm, truly 9.2 cm, SensorGreater",
+        ),
+        ("read 3 cm (a) (Node)", "read 3 cm (a), Node"),  # the last parenthesis is the node
+        ("no parenthesis", "no parenthesis"),
+        ("open (parenthesis", "open (parenthesis"),
+        ("(only a parenthesis)", "(only a parenthesis)"),
+    ],
+)
+def test_a_faults_detail_is_its_what_with_the_last_parenthesis_after_a_comma(
+    what: str, detail: str
+) -> None:
+    from mazebot.backends.sim.referee import fault_detail
+
+    assert fault_detail({"what": what}) == detail
+
+
+def test_a_fault_is_recorded_where_and_when_it_happened_to_the_hundredth() -> None:
+    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee.fault("incomplete turn", 1.23456789, 61.23456, 59.87654, "short", slipped=True)
+    assert referee.faults == [
+        {
+            "kind": "incomplete turn",
+            "t": 1.234568,
+            "route_turn": 1,
+            "x_cm": 61.23,
+            "y_cm": 59.88,
+            "what": "short",
+            "slipped": True,
+        }
+    ]
