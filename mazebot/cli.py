@@ -32,6 +32,7 @@ from mazebot.errors import MazebotError, RunFault
 from mazebot.outcome import Outcome
 
 if TYPE_CHECKING:
+    from mazebot.plot_command import ParserFactory
     from mazebot.settings import RunSettings
 
 EXIT_BAD_INPUT = 2
@@ -186,7 +187,6 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
 def _parser() -> argparse.ArgumentParser:
     from mazebot import __version__
     from mazebot.plot_command import add_plot_command
-    from mazebot.shipped import DEFAULT_ROBOT
 
     parser = argparse.ArgumentParser(
         prog="mazebot",
@@ -206,6 +206,17 @@ def _parser() -> argparse.ArgumentParser:
             formatter_class=_HelpFormatter,
         )
 
+    _add_run_command(command)
+    _add_trials_command(command)
+    _add_validate_command(command)
+    _add_nodes_command(command)
+    _add_export_command(command)
+    _add_examples_command(command)
+    add_plot_command(command)
+    return parser
+
+
+def _add_run_command(command: ParserFactory) -> None:
     run = command("run", "run a tree on a backend and print the outcome")
     run.add_argument("tree", help="tree file, or the name of a shipped tree (hill_climb)")
     _add_run_options(run)
@@ -223,6 +234,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(command=_run)
 
+
+def _add_trials_command(command: ParserFactory) -> None:
     trials = command("trials", "N seeded trials per maze, summed up like the paper's Table 1")
     trials.add_argument("tree", help="tree file, or the name of a shipped tree (hill_climb)")
     _add_run_options(trials, mazes=True)
@@ -250,6 +263,12 @@ def _parser() -> argparse.ArgumentParser:
         help="wall-clock seconds a trial may take; one that takes longer is killed and listed "
         "as hung, with the command that reproduces it (default: twice --time-limit-s plus 60)",
     )
+    _add_trials_output_options(trials)
+    trials.set_defaults(command=_trials)
+
+
+def _add_trials_output_options(trials: argparse.ArgumentParser) -> None:
+    """--max-rows, --no-progress, and --json or --jsonl."""
     trials.add_argument(
         "--max-rows",
         type=_whole(0, MAX_TRIALS),
@@ -272,7 +291,10 @@ def _parser() -> argparse.ArgumentParser:
         help="print one flat JSON object a line, one a trial, for pandas.read_json(lines=True); "
         "no summary (docs/formats.md)",
     )
-    trials.set_defaults(command=_trials)
+
+
+def _add_validate_command(command: ParserFactory) -> None:
+    from mazebot.shipped import DEFAULT_ROBOT
 
     validate = command(
         "validate", "check tree, maze, robot and mock scenario files without running anything"
@@ -290,6 +312,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     validate.set_defaults(command=_validate)
 
+
+def _add_nodes_command(command: ParserFactory) -> None:
     nodes = command("nodes", "list the registered node types and their ports")
     nodes.add_argument("--json", action="store_true", help="machine-readable output")
     nodes.add_argument(
@@ -297,6 +321,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     nodes.set_defaults(command=_nodes)
 
+
+def _add_export_command(command: ParserFactory) -> None:
     export = command("export", "draw a tree: ascii, dot, svg, png, mermaid, btcpp-xml")
     export.add_argument("tree", help="tree file, or the name of a shipped tree (hill_climb)")
     export.add_argument(
@@ -317,6 +343,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     export.set_defaults(command=_export)
 
+
+def _add_examples_command(command: ParserFactory) -> None:
     examples = command(
         "examples", "copy the shipped trees, mazes, robots and scenarios into DIR to edit"
     )
@@ -324,8 +352,6 @@ def _parser() -> argparse.ArgumentParser:
         "dir", metavar="DIR", help="where to copy them; files already there are kept"
     )
     examples.set_defaults(command=_examples)
-    add_plot_command(command)
-    return parser
 
 
 EXPORT_FORMATS = ("ascii", "dot", "svg", "png", "mermaid", "btcpp-xml")
@@ -349,6 +375,15 @@ def _preset_names() -> tuple[str, ...]:
 
 
 def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> None:
+    """The options run and trials share; `mazes`: trials' (--maze takes many)."""
+    _add_file_options(parser, mazes)
+    _add_seed_option(parser, mazes)
+    _add_backend_options(parser)
+    _add_number_options(parser)
+
+
+def _add_file_options(parser: argparse.ArgumentParser, mazes: bool) -> None:
+    """--backend, and the files it runs with: --maze, --robot, --scenario."""
     from mazebot.shipped import DEFAULT_MAZE, DEFAULT_ROBOT, DEFAULT_SCENARIO
 
     parser.add_argument(
@@ -386,6 +421,10 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
         metavar="FILE",
         help=f"script of sensor readings for the mock (default: {_shown(DEFAULT_SCENARIO)})",
     )
+
+
+def _add_seed_option(parser: argparse.ArgumentParser, mazes: bool) -> None:
+    """--seed: of the run, or of each maze's first trial."""
     seeds = f"a whole number from {SEEDS[0]} to 2**63-1"
     if mazes:
         parser.add_argument(
@@ -403,6 +442,12 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
             default=0,
             help=f"random seed of the simulation, {seeds} (default: %(default)s)",
         )
+
+
+def _add_backend_options(parser: argparse.ArgumentParser) -> None:
+    """What the backend is told: --preset of the robot's models, the EV3's --address."""
+    from mazebot.shipped import DEFAULT_ROBOT
+
     parser.add_argument(
         "--preset",
         metavar="NAME",
@@ -416,6 +461,11 @@ def _add_run_options(parser: argparse.ArgumentParser, mazes: bool = False) -> No
         help="host of the EV3 reached over RPyC, HOST or HOST:PORT, e.g. ev3dev.local "
         "(default: none, the EV3 devices of this machine)",
     )
+
+
+def _add_number_options(parser: argparse.ArgumentParser) -> None:
+    """The numbers changed for the run: --set (the tree's), --model (the robot's), --tick-s
+    and --time-limit-s."""
     parser.add_argument(
         "--set",
         action="append",
@@ -602,14 +652,10 @@ def run_title(settings: RunSettings) -> str:
 
 def _trials(args: argparse.Namespace) -> int:
     from mazebot.shipped import find
-    from mazebot.trials import (
-        TrialsInterrupted,
-        format_table,
-        run_trials,
-        summarise,
-        to_json,
-        to_jsonl,
-    )
+    from mazebot.trial_report import format_table, to_json, to_jsonl
+    from mazebot.trial_stats import summarise
+    from mazebot.trial_workers import TrialsInterrupted
+    from mazebot.trials import run_trials
 
     mazes = [str(find(maze, "mazes")) for maze in dict.fromkeys(args.mazes)]
     if args.n * len(mazes) > MAX_TRIALS:

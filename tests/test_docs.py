@@ -387,7 +387,7 @@ def clean(result: Result) -> list[dict[str, Any]]:
 
 
 def wilson_percent(k: int, n: int) -> tuple[str, str]:
-    from mazebot.trials import wilson_interval
+    from mazebot.stats import wilson_interval
 
     low, high = wilson_interval(k, n)
     return f"{100 * low:.0f}", f"{100 * high:.0f}"

@@ -18,23 +18,13 @@ import pytest
 
 import mazebot.trials as trials
 from mazebot.errors import MazebotError
-from mazebot.outcome import Outcome
+from mazebot.outcome import Outcome, ordinal
 from mazebot.registry import default_registry
 from mazebot.settings import RunSettings
 from mazebot.stats import Spread, wilson_interval
-from mazebot.trials import (
-    TrialRow,
-    cause_grid,
-    cause_groups,
-    flat_row,
-    format_table,
-    ordinal,
-    rows_from_json,
-    run_trials,
-    summarise,
-    to_json,
-    to_jsonl,
-)
+from mazebot.trial_report import flat_row, format_table, rows_from_json, to_json, to_jsonl
+from mazebot.trial_stats import cause_grid, cause_groups, summarise
+from mazebot.trials import TrialRow, run_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 TREE = str(ROOT / "trees" / "hill_climb.yaml")
@@ -106,7 +96,7 @@ def test_bad_tree_is_rejected_once_before_any_trial(
     tree = tmp_path / "bad.yaml"
     tree.write_text("main: T\ntrees:\n  T:\n    DriveUntill: {below_cm: 10}\n", encoding="utf-8")
     started: list[object] = []
-    monkeypatch.setattr(trials, "_run_pool", lambda *a: started.append(a))
+    monkeypatch.setattr(trials, "run_pool", lambda *a: started.append(a))
     for jobs in (1, 2):
         with pytest.raises(MazebotError, match="DriveUntil"):
             run_trials(replace(MOCK, tree=str(tree)), [None], n=5, jobs=jobs, progress=False)
@@ -151,7 +141,8 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_finished_rows(tmp_path: Path) ->
         textwrap.dedent(
             f"""
             from mazebot.settings import RunSettings
-            from mazebot.trials import TrialsInterrupted, run_trials
+            from mazebot.trial_workers import TrialsInterrupted
+            from mazebot.trials import run_trials
 
             def finished(row):
                 print("finished", row.trial, flush=True)

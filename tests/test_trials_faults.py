@@ -30,7 +30,9 @@ import mazebot.registry
 import mazebot.trials as trials
 from mazebot.cli import _parser, _settings, main
 from mazebot.settings import RunSettings
-from mazebot.trials import TrialRow, format_table, replay_command, run_trials, summarise, to_json
+from mazebot.trial_report import format_table, to_json
+from mazebot.trial_stats import summarise
+from mazebot.trials import TrialRow, replay_command, run_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -207,13 +209,13 @@ def test_the_default_trial_timeout_follows_the_time_limit(monkeypatch: pytest.Mo
     assert trials.default_trial_timeout_s(300.0) == 660.0  # for the default --time-limit-s
     assert _parser().parse_args(["trials", "x", "-n", "1"]).trial_timeout_s is None
     seen: list[float] = []
-    real = trials._run_pool
+    real = trials.run_pool
 
     def spy(batch: list, idle: list, advance: object) -> list[TrialRow]:
         seen.extend(worker.timeout_s for worker in idle)
         return real(batch, idle, advance)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(trials, "_run_pool", spy)
+    monkeypatch.setattr(trials, "run_pool", spy)
     settings = RunSettings(tree=str(ROOT / "trees" / "hill_climb.yaml"), backend="mock")
     run_trials(replace(settings, time_limit_s=50.0), [None], n=1, progress=False)
     run_trials(settings, [None], n=1, progress=False, trial_timeout_s=7.5)
