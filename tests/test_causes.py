@@ -104,8 +104,10 @@ def test_the_route_turn_is_the_corner_the_robot_is_in_or_working_on() -> None:
 def test_a_cell_off_the_route_is_no_progress() -> None:
     maze = parse_maze(STAIRS, "stairs.yaml")
     referee = Referee(maze, centre(maze, (0, 0)))
-    referee.observe(0.05, centre(maze, (0, 1)), 0.0)
-    referee.observe(0.10, centre(maze, (2, 0)), 0.0)  # walled off from the route
+    referee.observe(0.05, centre(maze, (2, 0)), 0.0)  # walled off from the route
+    assert (referee.progress, referee.route_turn()) == (0, 1)
+    referee.observe(0.10, centre(maze, (0, 1)), 0.0)
+    referee.observe(0.15, centre(maze, (2, 0)), 0.0)
     assert (referee.progress, referee.route_turn()) == (1, 1)
 
 
@@ -474,6 +476,22 @@ def test_the_runner_asks_the_backend_to_judge_its_ending(
     result = run_tree(make_tree(tree(body)), robot, time_limit_s=1.0)
     assert [v.outcome for v in robot.asked] == [outcome]
     assert robot.asked[0].reason == result.reason  # the mock judges nothing: the runner's
+
+
+class EscapesWithATurn(MockRobot):
+    """A mock whose referee calls an escape and gives it a turn number."""
+
+    def verdict(self) -> Verdict | None:
+        return Verdict("escaped", "out", 0.25, turn=3)
+
+
+def test_a_success_fails_at_no_turn_whatever_turn_its_verdict_gives(
+    make_tree, make_mock, run_tree
+) -> None:
+    robot = make_mock(OPEN)
+    robot.__class__ = EscapesWithATurn
+    outcome = run_tree(make_tree(tree(HOLD)), robot)
+    assert (outcome.outcome, outcome.failed_at_turn) == ("escaped", None)
 
 
 # -- the paper preset: both of the paper's causes, the same for the same seed
