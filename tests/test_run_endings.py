@@ -523,29 +523,14 @@ def test_a_run_cut_short_while_setting_up_took_no_time(
     assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
 
 
-class FailsThenHaltHangs(Leaf):
-    """Drive; on the second tick send Ctrl-C and raise an error; when halted, hang."""
-
-    category = "action"
-    halt_returned: bool | None = None
-
-    def initialise(self) -> None:
-        super().initialise()
-        self.seen = 0
+class FailsThenHaltHangs(HaltHangs):
+    """HaltHangs whose second tick, after sending Ctrl-C, raises an error."""
 
     def update(self) -> Status:
-        self.ctx.drive(10.0)
-        self.seen += 1
+        status = super().update()
         if self.seen == 2:
-            signal.raise_signal(signal.SIGINT)
             raise RuntimeError("the node broke")
-        return Status.RUNNING
-
-    def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID:
-            self.halt_returned = False
-            busy(10.0)
-            self.halt_returned = True
+        return status
 
 
 def test_an_error_then_a_halt_that_hangs_after_ctrl_c_the_error_goes_on_up(
