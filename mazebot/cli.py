@@ -44,6 +44,8 @@ that the closed pipe ended."""
 
 TICK_S = (0.001, 1.0)
 """--tick-s, from and to: a shorter tick runs no faster on a backend, a longer one misses walls."""
+CELL_CM = (1.0, 1000.0)
+"""--cell-cm: the range of a maze file's cell_cm (docs/mazes.md)."""
 TIME_LIMIT_S = (0.001, 4 * 3600.0)
 """--time-limit-s: four hours of backend time, more than an EV3's batteries last."""
 SEEDS = (0, 2**63 - 1)
@@ -308,8 +310,10 @@ def _add_validate_command(command: ParserFactory) -> None:
     validate.add_argument(
         "--robot",
         metavar="FILE",
-        help=f"robot whose sensors trees and scenarios may name (default: {_shown(DEFAULT_ROBOT)})",
+        help="robot whose sensors trees and scenarios may name, and that must fit the mazes' "
+        f"roads (default: {_shown(DEFAULT_ROBOT)}, sensors only)",
     )
+    _add_cell_option(validate)
     validate.set_defaults(command=_validate)
 
 
@@ -410,6 +414,7 @@ def _add_file_options(parser: argparse.ArgumentParser, mazes: bool) -> None:
             metavar="FILE",
             help=f"maze file for the sim, or a shipped maze's name (default: {_shown(DEFAULT_MAZE)})",
         )
+    _add_cell_option(parser)
     parser.add_argument(
         "--robot",
         metavar="FILE",
@@ -420,6 +425,18 @@ def _add_file_options(parser: argparse.ArgumentParser, mazes: bool) -> None:
         "--scenario",
         metavar="FILE",
         help=f"script of sensor readings for the mock (default: {_shown(DEFAULT_SCENARIO)})",
+    )
+
+
+def _add_cell_option(parser: argparse.ArgumentParser) -> None:
+    """--cell-cm: the cell size of the mazes, for run, trials and validate."""
+    parser.add_argument(
+        "--cell-cm",
+        type=_centimetres(*CELL_CM),
+        metavar="CM",
+        help=f"cell size of the mazes in cm, {CELL_CM[0]:g} to {CELL_CM[1]:g}, post centre to "
+        "post centre; overrides a YAML maze's cell_cm (default: the maze file's; for a text "
+        "maze the contest's, 18 cm, or 9 cm for a half-size maze of 32 x 32 cells)",
     )
 
 
@@ -518,6 +535,23 @@ def _seconds(low: float, high: float) -> Callable[[str], float]:
     return seconds
 
 
+def _centimetres(low: float, high: float) -> Callable[[str], float]:
+    """A flag's length: a finite number of cm from `low` to `high`."""
+
+    def centimetres(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(
+                f"expected a number of cm from {low:g} to {high:g}, got {text!r}"
+            )
+        return value
+
+    return centimetres
+
+
 def _whole(low: int, high: int) -> Callable[[str], int]:
     """A flag's count or seed: a whole number from `low` to `high`."""
 
@@ -570,6 +604,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
         tree=str(find(args.tree, "trees")),
         backend=args.backend,
         maze=args.maze and str(find(args.maze, "mazes")),
+        cell_cm=args.cell_cm,
         robot=str(find(args.robot, "robots")),
         scenario=args.scenario and str(find(args.scenario, "scenarios")),
         seed=args.seed,
@@ -732,7 +767,7 @@ def _validate(args: argparse.Namespace) -> int:
     failed = False
     for file in args.files:
         try:
-            kind = validate_file(find(file), robot)
+            kind = validate_file(find(file), robot, args.cell_cm)
         except MazebotError as error:
             failed = True
             for problem in error.problems:

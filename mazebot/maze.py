@@ -31,6 +31,8 @@ from mazebot.source import load_text, read_source
 HEADINGS = {"east": 0.0, "north": 90.0, "west": 180.0, "south": -90.0}
 
 MICROMOUSE_CELL_CM = 18.0
+HALF_SIZE_CELL_CM = 9.0
+"""The cell of the half-size contest, whose mazes are 32 x 32 cells on the classic board."""
 MICROMOUSE_WALL_THICKNESS_CM = 1.2
 MICROMOUSE_WALL_HEIGHT_CM = 5.0
 
@@ -205,6 +207,12 @@ class _Header:
     description: str = ""
 
 
+def contest_cell_cm(cols: int, rows: int) -> float:
+    """The contest cell size of a text maze: 9 cm for a half-size grid (32 x 32 or more cells
+    across), else the classic 18 cm, so that both fill the same 2.88 m board."""
+    return HALF_SIZE_CELL_CM if max(cols, rows) >= 32 else MICROMOUSE_CELL_CM
+
+
 def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
     problems = Problems()
     grid = parse_grid(text, lambda i, j: Mark(file, i + 1, j + 1), problems, Mark(file, 1, 1))
@@ -214,7 +222,7 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
     header = _Header(
         name=Path(file).stem,
         file=file,
-        cell_cm=cell_cm or MICROMOUSE_CELL_CM,
+        cell_cm=cell_cm or contest_cell_cm(grid.cols, grid.rows),
         wall_thickness_cm=MICROMOUSE_WALL_THICKNESS_CM,
         wall_height_cm=MICROMOUSE_WALL_HEIGHT_CM,
     )

@@ -34,6 +34,7 @@ def provenance(settings: RunSettings, params: dict[str, Any]) -> dict[str, Any]:
     return {
         "tree": settings.tree,
         "maze": settings.maze,
+        "cell_cm": settings.cell_cm,
         "robot": settings.robot,
         "scenario": settings.scenario,
         "backend": settings.backend,

@@ -96,6 +96,7 @@ class BackendOptions:
     seed: int = 0
     preset: str | None = None  # a named set of model overrides from the robot profile
     address: str | None = None  # host of an EV3 reached over RPyC
+    cell_cm: float | None = None  # the maze's cell size, overriding its own (or the contest's)
 
 
 class BackendFactory(Protocol):

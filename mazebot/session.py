@@ -35,7 +35,13 @@ def backend_options(settings: RunSettings, profile: RobotProfile) -> BackendOpti
     """What the backend gets: the resolved `profile`, so no preset (it is applied already,
     before the --model numbers)."""
     return BackendOptions(
-        profile, settings.maze, settings.scenario, settings.seed, None, settings.address
+        profile,
+        settings.maze,
+        settings.scenario,
+        settings.seed,
+        None,
+        settings.address,
+        settings.cell_cm,
     )
 
 

@@ -15,6 +15,7 @@ class RunSettings:
     tree: str
     backend: str = "sim"
     maze: str | None = None
+    cell_cm: float | None = None  # --cell-cm: a text maze's cell size, or a YAML maze's override
     robot: str = str(DEFAULT_ROBOT)
     scenario: str | None = None
     seed: int = 0

@@ -161,6 +161,7 @@ def replay_command(settings: RunSettings) -> str:
     for flag, name in (
         ("--backend", "backend"),
         ("--maze", "maze"),
+        ("--cell-cm", "cell_cm"),
         ("--robot", "robot"),
         ("--scenario", "scenario"),
         ("--preset", "preset"),
@@ -249,7 +250,7 @@ def check(base: RunSettings, mazes: Sequence[str | None]) -> dict[str, Any]:
     factory = registry.backend(base.backend)
     for maze in mazes:
         if maze is not None:
-            load_maze(maze)  # also for backends that ignore the maze
+            load_maze(maze, base.cell_cm)  # also for backends that ignore the maze
         factory(backend_options(replace(base, maze=maze), profile)).close()
     return dict(tree.params)
 

@@ -56,16 +56,18 @@ def _score(data: Map, keys: tuple[str, ...]) -> float:
     return score
 
 
-def validate_file(path: Path, robot: RobotProfile | None = None) -> str:
+def validate_file(
+    path: Path, robot: RobotProfile | None = None, cell_cm: float | None = None
+) -> str:
     """Check one file as a whole; return its kind, or raise MazebotError with every problem.
 
     Sensor names in a tree or scenario are checked against `robot`'s (the default robot's
-    when None)."""
+    when None). A maze is read at `cell_cm` when given (--cell-cm)."""
     kind = kind_of(path)
     if kind == "maze":
         from mazebot.maze import load_maze
 
-        load_maze(path)
+        load_maze(path, cell_cm)
     elif kind == "robot":
         from mazebot.profile import load_profile
 

@@ -46,6 +46,7 @@ RUN = ["run", "hill_climb", "--backend", "mock"]
 TRIALS = ["trials", "hill_climb", "--backend", "mock", "--no-progress"]
 TICK = "expected a number of seconds from 0.001 to 1"
 LIMIT = "expected a number of seconds from 0.001 to 14400"
+CELL = "expected a number of cm from 1 to 1000"
 ADDRESS = "expected HOST or HOST:PORT, e.g. ev3dev.local or 192.168.1.20:18812"
 
 
@@ -63,6 +64,13 @@ ADDRESS = "expected HOST or HOST:PORT, e.g. ev3dev.local or 192.168.1.20:18812"
         ([*RUN, "--time-limit-s", "NaN"], f"argument --time-limit-s: {LIMIT}, got 'NaN'"),
         ([*RUN, "--time-limit-s", "1e300"], f"argument --time-limit-s: {LIMIT}, got '1e300'"),
         ([*RUN, "--time-limit-s", "0"], f"argument --time-limit-s: {LIMIT}, got '0'"),
+        ([*RUN, "--cell-cm", "inf"], f"argument --cell-cm: {CELL}, got 'inf'"),
+        ([*RUN, "--cell-cm", "nan"], f"argument --cell-cm: {CELL}, got 'nan'"),
+        ([*RUN, "--cell-cm", "0.5"], f"argument --cell-cm: {CELL}, got '0.5'"),
+        ([*RUN, "--cell-cm", "1001"], f"argument --cell-cm: {CELL}, got '1001'"),
+        ([*RUN, "--cell-cm", "wide"], "argument --cell-cm: expected a number, got 'wide'"),
+        ([*TRIALS, "-n", "2", "--cell-cm=-30"], f"argument --cell-cm: {CELL}, got '-30'"),
+        (["validate", "paper", "--cell-cm", "1e400"], f"argument --cell-cm: {CELL}, got '1e400'"),
         ([*RUN, "--seed", "-1"], "argument --seed: expected 0 to 2**63-1, got -1"),
         ([*RUN, "--seed", str(2**63)], f"argument --seed: expected 0 to 2**63-1, got {2**63}"),
         ([*RUN, "--seed", "1.5"], "argument --seed: expected a whole number, got '1.5'"),
@@ -162,6 +170,7 @@ def test_set_with_a_list_or_a_mapping_is_bad_input(
     ("flag", "low", "high"),
     [
         ("--tick-s", "0.001", "1"),
+        ("--cell-cm", "1", "1000"),
         ("--time-limit-s", "0.001", "14400"),
         ("--seed", "0", str(2**63 - 1)),
     ],
@@ -188,7 +197,12 @@ def test_a_run_at_the_shortest_tick_runs(capsys: pytest.CaptureFixture[str]) -> 
 
 @pytest.mark.parametrize(
     ("flag", "shown"),
-    [("--tick-s", "0.001 to 1"), ("--time-limit-s", "up to 14400"), ("--seed", "0 to 2**63-1")],
+    [
+        ("--tick-s", "0.001 to 1"),
+        ("--time-limit-s", "up to 14400"),
+        ("--seed", "0 to 2**63-1"),
+        ("--cell-cm", "1 to 1000"),
+    ],
 )
 def test_help_shows_the_range(flag: str, shown: str) -> None:
     sub = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
@@ -234,3 +248,23 @@ def test_the_default_port_is_rpycs_and_the_ev3_link_uses_the_engines_parser() ->
 
     assert address.DEFAULT_PORT == DEFAULT_SERVER_PORT
     assert link.parse_address is address.parse_address
+
+
+def test_cell_cm_reaches_the_simulator_the_provenance_and_the_replay() -> None:
+    from mazebot.backends.sim import SimBackend
+
+    from mazebot.cli import _settings
+    from mazebot.provenance import provenance
+    from mazebot.session import backend_options, resolved_profile
+    from mazebot.trials import replay_command
+
+    settings = _settings(_parser().parse_args(["run", "hill_climb", "--cell-cm", "40"]))
+    assert settings.cell_cm == 40.0
+    robot = SimBackend(backend_options(settings, resolved_profile(settings)))
+    try:
+        assert robot.maze.cell_cm == 40.0 and robot.maze.width_cm == 4 * 40.0
+    finally:
+        robot.close()
+    assert provenance(settings, {})["cell_cm"] == 40.0
+    assert "--cell-cm 40.0" in replay_command(settings)
+    assert "--cell-cm" not in replay_command(_settings(_parser().parse_args(["run", "t"])))

@@ -577,3 +577,30 @@ def test_random_grids_round_trip(
     start = next(cell for cell, mark in marks.items() if mark == "S")
     assert start_cell(maze) == start
     assert maze.goal_cells == {cell for cell, mark in marks.items() if mark == "G"}
+
+
+def _open_grid(cols: int, rows: int) -> str:
+    """A text maze of open cells inside the outer wall, S in the south-west, G in the north-east."""
+    lines = ["o" + "---o" * cols]
+    for row in reversed(range(rows)):
+        cells = ["   "] * cols
+        if row == 0:
+            cells[0] = " S "
+        if row == rows - 1:
+            cells[-1] = " G "
+        lines += ["|" + " ".join(cells) + "|", "o" + "   o" * cols]
+    lines[-1] = lines[0]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(("size", "cell_cm"), [(16, 18.0), (8, 18.0), (32, 9.0)])
+def test_a_text_maze_has_the_contest_cell_of_its_grid(size: int, cell_cm: float) -> None:
+    maze = parse_maze(_open_grid(size, size), "open.txt")
+    assert (maze.cols, maze.cell_cm) == (size, cell_cm)
+    assert parse_maze(_open_grid(size, size), "open.txt", 25.0).cell_cm == 25.0
+
+
+def test_cell_cm_overrides_a_yaml_maze() -> None:
+    maze = load_maze(PAPER, 40.0)
+    assert maze.cell_cm == 40.0 and maze.width_cm == 160.0
+    assert maze.start.y_cm == 20.0

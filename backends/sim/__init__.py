@@ -15,8 +15,9 @@ from mazebot.shipped import DEFAULT_MAZE
 
 
 def SimBackend(options: BackendOptions) -> SimRobot:
-    """The backend entry point: the maze file of the options, else mazes/paper.yaml."""
-    maze = load_maze(options.maze or DEFAULT_MAZE)
+    """The backend entry point: the maze file of the options, else mazes/paper.yaml, at the
+    options' cell size if they give one."""
+    maze = load_maze(options.maze or DEFAULT_MAZE, options.cell_cm)
     return SimRobot(options.profile, maze, seed=options.seed, preset=options.preset)
 
 
