@@ -28,6 +28,9 @@ from mazebot.maze_grid import (
 from mazebot.schema import Fields, Range
 from mazebot.source import load_text, read_source
 
+NO_PATH = "no path from the start to the goal"
+"""The warning of a maze that loads but has no solution."""
+
 HEADINGS = {"east": 0.0, "north": 90.0, "west": 180.0, "south": -90.0}
 
 MICROMOUSE_CELL_CM = 18.0
@@ -84,6 +87,7 @@ class Maze:
     goal_cells: frozenset[Cell] = frozenset()
     exits: tuple[Wall, ...] = ()
     description: str = ""
+    warnings: tuple[str, ...] = ()  # "FILE: what": a maze that loads, but is odd (unsolvable)
 
     @property
     def width_cm(self) -> float:
@@ -219,6 +223,7 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
     if grid is None:
         raise MazebotError(problems.items)
     drawn_well = not problems
+    heading = _contest_marks(grid)
     header = _Header(
         name=Path(file).stem,
         file=file,
@@ -226,7 +231,26 @@ def _from_text(text: str, file: str, cell_cm: float | None) -> Maze:
         wall_thickness_cm=MICROMOUSE_WALL_THICKNESS_CM,
         wall_height_cm=MICROMOUSE_WALL_HEIGHT_CM,
     )
-    return _build(grid, drawn_well, header, problems, None, "cells", grid.mark_at(0, 0))
+    return _build(grid, drawn_well, header, problems, None, "cells", grid.mark_at(0, 0), heading)
+
+
+def centre_cells(cols: int, rows: int) -> frozenset[Cell]:
+    """The centre of a grid: 2 x 2 cells for an even one, fewer along an odd side."""
+    across = sorted({(cols - 1) // 2, cols // 2})
+    up = sorted({(rows - 1) // 2, rows // 2})
+    return frozenset((col, row) for col in across for row in up)
+
+
+def _contest_marks(grid: Grid) -> float | None:
+    """A text maze without S or G (training grids) gets the contest's: the start in the
+    south-west corner cell facing north, the goal the centre cells. The start's heading,
+    when it is the contest's."""
+    for cell in sorted(centre_cells(grid.cols, grid.rows)) if not grid.goals else ():
+        grid.goals[cell] = grid.cell_mark(cell)
+    if grid.starts:
+        return None
+    grid.starts.append(((0, 0), grid.cell_mark((0, 0))))
+    return HEADINGS["north"]
 
 
 def _from_yaml(text: str, file: str, cell_cm: float | None) -> Maze:
@@ -293,18 +317,21 @@ def _build(
     start: Fields | None,
     goal: str,
     goal_mark: Mark,
+    heading: float | None = None,
 ) -> Maze:
-    """Check the start and the goal against the grid, then make the Maze.
+    """Check the start and the goal against the grid, then make the Maze; `heading` is the
+    start's when the file does not say.
 
     The outer wall and the paths are only judged when the map is `drawn_well`.
     """
-    pose = _start_pose(grid, header.cell_cm, start, problems)
+    pose = _start_pose(grid, header.cell_cm, start, problems, heading)
     gaps = [edge for edge in boundary(grid.cols, grid.rows) if edge not in grid.edges]
     kind = goal or ("cells" if grid.goals else "exit")
     exits = merge(gaps) if kind == "exit" else []
     _check_goal(grid, kind, bool(goal), gaps if drawn_well else None, problems, goal_mark)
+    solvable = True
     if drawn_well and pose is not None:
-        _check_reachable(grid, pose[1], kind, exits, problems)
+        solvable = _check_reachable(grid, pose[1], kind, exits, problems)
     if pose is None or problems:
         raise MazebotError(problems.items)
     return Maze(
@@ -320,11 +347,16 @@ def _build(
         goal_cells=frozenset(grid.goals) if kind == "cells" else frozenset(),
         exits=tuple(_wall(edge, header.cell_cm) for edge in exits),
         description=header.description,
+        warnings=() if solvable else (f"{header.file}: {NO_PATH}",),
     )
 
 
 def _start_pose(
-    grid: Grid, cell_cm: float, spec: Fields | None, problems: Problems
+    grid: Grid,
+    cell_cm: float,
+    spec: Fields | None,
+    problems: Problems,
+    heading: float | None = None,
 ) -> tuple[Pose, Cell] | None:
     """The start from the map's 'S' and the optional 'start' mapping of a YAML file."""
     drawn = grid.starts[0] if grid.starts else None
@@ -332,7 +364,6 @@ def _start_pose(
         problems.add(mark, f"a second start 'S' (the first is at {_place(grid.starts[0][1])})")
     cell = drawn[0] if drawn else None
     position: tuple[float, float] | None = None
-    heading: float | None = None
     placed = spec is not None and bool({"cell", "x_cm", "y_cm"} & set(spec.data))
     if spec is not None:
         if placed:
@@ -455,20 +486,29 @@ def _check_goal(
 
 def _check_reachable(
     grid: Grid, start: Cell, kind: str, exits: list[Edge], problems: Problems
-) -> None:
+) -> bool:
+    """Whether a path leads from the start to the goal. A maze without one is a puzzle with
+    no solution (some contest files are), not a mistake; but a goal cell or an exit that no
+    path reaches while others are reached is a slip of the drawing."""
     reached = search(frozenset(grid.edges), grid.cols, grid.rows, start)
     origin = _place(grid.cell_mark(start))
     if kind == "cells":
-        for cell, mark in grid.goals.items():
-            if cell not in reached:
-                problems.add(mark, f"no path from the start (at {origin}) reaches this goal cell")
-        return
-    for opening in exits:
-        pieces = units(opening)
-        if not any(inside(piece, grid.cols, grid.rows) in reached for piece in pieces):
-            problems.add(
-                grid.edge_mark(pieces[0]), f"no path from the start (at {origin}) reaches this exit"
-            )
+        missed = [mark for cell, mark in grid.goals.items() if cell not in reached]
+        what = "goal cell"
+        total = len(grid.goals)
+    else:
+        pieces = [units(opening) for opening in exits]
+        missed = [
+            grid.edge_mark(piece[0])
+            for piece in pieces
+            if not any(inside(unit, grid.cols, grid.rows) in reached for unit in piece)
+        ]
+        what, total = "exit", len(exits)
+    if total and len(missed) == total:
+        return False
+    for mark in missed:
+        problems.add(mark, f"no path from the start (at {origin}) reaches this {what}")
+    return True
 
 
 def _place(mark: Mark) -> str:

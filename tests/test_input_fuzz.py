@@ -666,7 +666,8 @@ def maze_is_sound(maze: Maze) -> None:
     assert -180 <= maze.start.heading_deg <= 180
     if not maze.goal_cells:  # (a start in a goal cell is allowed: tests/test_maze.py)
         assert not maze.is_escaped(maze.start.x_cm, maze.start.y_cm)
-    assert maze.route(), "a maze that loads has a way from the start to the goal"
+    # a maze that loads has a way from the start to the goal, or says it has none
+    assert bool(maze.route()) != bool(maze.warnings), "a maze without a solution warns"
 
 
 CELL_SIZES = st.one_of(

@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mazebot.errors import MazebotError
-from mazebot.maze import Maze, Wall, load_maze, parse_maze
+from mazebot.maze import Maze, Pose, Wall, load_maze, parse_maze
 
 ROOT = Path(__file__).resolve().parents[1]
 MICROMOUSE = ROOT / "mazes" / "micromouse"  # the contest mazes, copied into the project
@@ -210,16 +210,53 @@ def test_the_micromouse_folders_hold_every_maze() -> None:
     assert len(TRAINING) == 16
 
 
+# The training files whose start, in the south-west corner, is walled off from the centre.
+UNSOLVABLE = {
+    "maze-train-10x5-a",
+    "maze-train-10x5-b",
+    "maze-train-10x5-empty",
+    "minimaze",
+    "training-10x5-test1",
+    "training-10x5-test2",
+    "training-10x5-test3",
+    "training-10x5-test4",
+}
+
+
 @pytest.mark.parametrize("path", TRAINING, ids=lambda p: p.stem)
-def test_training_micromouse_mazes_are_grids_without_a_start_or_goal(path: Path) -> None:
-    # None of the training files marks S or G, so none loads yet (issue 8); until then
-    # the grid itself must read cleanly: the only problems are the two missing marks.
-    with pytest.raises(MazebotError) as caught:
-        load_maze(path)
-    assert [p.message for p in caught.value.problems] == [
-        "no start: put 'S' in the start cell",
-        "no goal: mark the goal cells with 'G'",
-    ]
+def test_training_micromouse_mazes_load_with_the_contest_start_and_goal(path: Path) -> None:
+    # None of the training files marks S or G: the contest's convention fills them in
+    assert "S" not in path.read_text() and "G" not in path.read_text()
+    maze = load_maze(path)
+    assert (maze.cols, maze.rows, maze.cell_cm) == (16, 16, 18.0)
+    assert maze.start == Pose(9.0, 9.0, 90.0)  # the south-west cell's middle, facing north
+    assert maze.goal_cells == {(7, 7), (7, 8), (8, 7), (8, 8)}
+    if path.stem in UNSOLVABLE:
+        assert maze.route() == []
+        assert maze.warnings == (f"{path}: no path from the start to the goal",)
+    else:
+        assert maze.route()[0] == (0, 0) and maze.route()[-1] in maze.goal_cells
+        assert maze.warnings == ()
+
+
+def test_a_drawn_start_and_goal_win_over_the_convention() -> None:
+    text = _open_grid(4, 4)
+    maze = parse_maze(text, "m.txt")
+    assert maze.start.heading_deg == 0.0  # S's open side, east first
+    assert maze.goal_cells == {(3, 3)}
+    moved = parse_maze(text.replace(" S ", "   ").replace(" G ", "   "), "m.txt")
+    assert (maze.start.x_cm, maze.start.y_cm) == (moved.start.x_cm, moved.start.y_cm)
+    assert moved.start.heading_deg == 90.0
+    assert moved.goal_cells == {(1, 1), (1, 2), (2, 1), (2, 2)}
+
+
+@pytest.mark.parametrize(
+    ("cols", "rows", "centre"),
+    [(16, 16, {(7, 7), (7, 8), (8, 7), (8, 8)}), (5, 5, {(2, 2)}), (5, 4, {(2, 1), (2, 2)})],
+)
+def test_the_centre_of_a_grid(cols: int, rows: int, centre: set[Cell]) -> None:
+    blank = _open_grid(cols, rows).replace(" S ", "   ").replace(" G ", "   ")
+    assert parse_maze(blank, "m.txt").goal_cells == centre
 
 
 @pytest.mark.parametrize("path", CLASSIC[:3], ids=lambda p: p.stem)
@@ -400,7 +437,22 @@ def test_start_outside_the_grid() -> None:
 
 
 def test_goal_cell_that_no_path_reaches() -> None:
+    # one goal cell reached and one not: a slip of the drawing
     message = problem("""
+        cell_cm: 30
+        map: |
+          o---o---o---o
+          | S |   | G |
+          o   o   o---o
+          |         G |
+          o---o---o---o
+        """)
+    assert message.count("no path from the start (at line 4, column 5)") == 1
+    assert "bad.yaml:4:13: no path" in message
+
+
+def test_a_maze_without_a_solution_loads_with_a_warning() -> None:
+    text = dedent("""
         cell_cm: 30
         map: |
           o---o---o---o
@@ -409,8 +461,10 @@ def test_goal_cell_that_no_path_reaches() -> None:
           |       | G |
           o---o---o---o
         """)
-    assert message.count("no path from the start (at line 4, column 5)") == 2
-    assert "bad.yaml:4:13: no path" in message and "bad.yaml:6:13: no path" in message
+    maze = parse_maze(text, "closed.yaml")
+    assert maze.warnings == ("closed.yaml: no path from the start to the goal",)
+    assert maze.route() == [] and maze.goal_cells == {(2, 0), (2, 1)}
+    assert parse_maze(text.replace("|   | G |", "|     G |"), "open.yaml").warnings == ()
 
 
 def test_exit_that_no_path_reaches() -> None:
@@ -423,10 +477,22 @@ def test_exit_that_no_path_reaches() -> None:
           | S |
           o---o---o
         """)
-    assert (
-        "bad.yaml:6:11: no path from the start (at line 6, column 5) reaches this exit" in message
-    )
+    assert "no path" not in message  # no exit reached at all: a warning, not a mistake
     assert "bad.yaml:3:1: unknown key 'colour'" in message
+
+
+def test_exit_that_no_path_reaches_while_another_is() -> None:
+    message = problem("""
+        cell_cm: 30
+        goal: exit
+        map: |
+          o---o   o---o
+          | S     |   |
+          o---o---o   o
+        """)
+    assert message == (
+        "bad.yaml:6:12: no path from the start (at line 5, column 5) reaches this exit"
+    )
 
 
 def test_no_goal() -> None:
@@ -501,7 +567,7 @@ def test_micromouse_text_errors_point_into_the_text(tmp_path: Path) -> None:
     message = str(caught.value)
     assert f"{path}:2:7: 'o' in the wrong place" in message
     assert f"{path}:3:6: a wall between two posts is '---', got '- -'" in message
-    assert f"{path}:1:1: no goal" in message
+    assert len(caught.value.problems) == 2  # no 'G': the goal is the centre (the convention)
 
 
 def test_file_errors() -> None:
