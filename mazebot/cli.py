@@ -618,6 +618,11 @@ def _settings(args: argparse.Namespace) -> RunSettings:
     )
 
 
+def _warn(message: str) -> None:
+    """A warning on stderr: something odd that does not stop the command."""
+    print(f"mazebot: warning: {message}", file=sys.stderr, flush=True)
+
+
 def _run(args: argparse.Namespace) -> int:
     import tempfile
 
@@ -629,7 +634,7 @@ def _run(args: argparse.Namespace) -> int:
         settings = _settings(args)
         problems: list[str] = []  # files the run was to write and could not: exit 3
         try:
-            outcome = run(settings)
+            outcome = run(settings, warn=_warn)
         except TraceFailed as failed:
             outcome = failed.outcome
             problems += [str(problem) for problem in failed.problems]
@@ -711,6 +716,7 @@ def _trials(args: argparse.Namespace) -> int:
             jobs=args.jobs,
             progress=not args.no_progress,
             trial_timeout_s=args.trial_timeout_s,
+            warn=_warn,
         )
         code = 1 if any(row.faulted for row in rows) else 0
     except TrialsInterrupted as stop:
@@ -767,7 +773,7 @@ def _validate(args: argparse.Namespace) -> int:
     failed = False
     for file in args.files:
         try:
-            kind = validate_file(find(file), robot, args.cell_cm)
+            kind = validate_file(find(file), robot, args.cell_cm, _warn)
         except MazebotError as error:
             failed = True
             for problem in error.problems:

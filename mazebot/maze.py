@@ -138,6 +138,13 @@ class Maze:
         gaps = (edge for wall in self.exits for edge in _split(wall, self.cell_cm))
         return frozenset(inside(edge, self.cols, self.rows) for edge in gaps)
 
+    def reachable_cells(self) -> frozenset[Cell]:
+        """The cells a robot can drive to from the start cell (with it)."""
+        start = self.cell_of(self.start.x_cm, self.start.y_cm)
+        if start is None:
+            return frozenset()
+        return frozenset(search(self._edges, self.cols, self.rows, start))
+
     def route(self) -> list[Cell]:
         """A shortest path of cells from the start to a goal cell or exit cell; [] if none."""
         start = self.cell_of(self.start.x_cm, self.start.y_cm)

@@ -6,8 +6,10 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-EXIT_CODES = {"escaped": 0, "reached_goal": 0, "interrupted": 130}
-"""Exit status of `mazebot run` per outcome; any other outcome exits 1, bad input 2."""
+EXIT_CODES = {"escaped": 0, "reached_goal": 0, "no_solution": 1, "interrupted": 130}
+"""Exit status of `mazebot run` per outcome; any other outcome exits 1, bad input 2.
+`no_solution` (the robot saw every cell of a maze without a path to its goal) is no
+success either."""
 
 SUCCESSES = {"escaped": "escaped", "reached_goal": "reached the goal"}
 """The outcomes of a run that did what it should (exit mazes, goal mazes), in words."""

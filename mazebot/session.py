@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError, Problem, RunFault
 from mazebot.kinematics import Kinematics
+from mazebot.maze import Maze, load_maze
 from mazebot.outcome import Outcome
 from mazebot.profile import RobotProfile, load_profile
 from mazebot.provenance import provenance
@@ -12,6 +15,7 @@ from mazebot.registry import Registry, default_registry
 from mazebot.robot import BackendOptions
 from mazebot.runner import Runner
 from mazebot.settings import RunSettings
+from mazebot.shipped import DEFAULT_MAZE
 from mazebot.trace import TraceWriter
 
 
@@ -31,6 +35,24 @@ def resolved_profile(settings: RunSettings) -> RobotProfile:
     return load_profile(settings.robot).with_preset(settings.preset).with_model(settings.model)
 
 
+def run_maze(settings: RunSettings) -> Maze | None:
+    """The maze of a run, loaded at its --cell-cm: the --maze file, else the sim's default;
+    None for a run in no maze (the mock, an EV3 without --maze)."""
+    name = settings.maze or (str(DEFAULT_MAZE) if settings.backend == "sim" else None)
+    return None if name is None else load_maze(name, settings.cell_cm)
+
+
+def check_maze(
+    settings: RunSettings, profile: RobotProfile, warn: Callable[[str], None] | None = None
+) -> Maze | None:
+    """The run's maze (`run_maze`), its warnings told to `warn`; None for a run in none."""
+    maze = run_maze(settings)
+    if maze is not None and warn is not None:
+        for warning in maze.warnings:
+            warn(warning)
+    return maze
+
+
 def backend_options(settings: RunSettings, profile: RobotProfile) -> BackendOptions:
     """What the backend gets: the resolved `profile`, so no preset (it is applied already,
     before the --model numbers)."""
@@ -45,14 +67,20 @@ def backend_options(settings: RunSettings, profile: RobotProfile) -> BackendOpti
     )
 
 
-def run(settings: RunSettings, registry: Registry | None = None) -> Outcome:
+def run(
+    settings: RunSettings,
+    registry: Registry | None = None,
+    warn: Callable[[str], None] | None = None,
+) -> Outcome:
     """Check every input, then run the tree on the backend and return the outcome.
 
-    Bad input raises MazebotError before anything moves. A trace that could not be written
-    in full does not end the run; TraceFailed then carries the outcome.
+    Bad input raises MazebotError before anything moves; a maze's warnings (no path to the
+    goal) go to `warn`. A trace that could not be written in full does not end the run;
+    TraceFailed then carries the outcome.
     """
     registry = registry or default_registry()
     profile = resolved_profile(settings)
+    check_maze(settings, profile, warn)
     tree = compile_tree(settings.tree, settings.overrides, profile.sensor_names, registry)
     factory = registry.backend(settings.backend)
     options = backend_options(settings, profile)

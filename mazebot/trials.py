@@ -26,11 +26,10 @@ import yaml
 
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
-from mazebot.maze import load_maze
 from mazebot.outcome import SUCCESSES, Outcome
 from mazebot.provenance import provenance
 from mazebot.registry import default_registry
-from mazebot.session import RunSettings, backend_options, resolved_profile, run
+from mazebot.session import RunSettings, backend_options, check_maze, resolved_profile, run
 from mazebot.trial_workers import (
     CRASHED,
     HUNG,
@@ -194,6 +193,7 @@ def run_trials(
     progress: bool = True,
     on_row: Callable[[TrialRow], None] | None = None,
     trial_timeout_s: float | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> list[TrialRow]:
     """Run `n` trials on each maze (None: the backend's default) and return the rows, ordered
     by maze (as given) and trial.
@@ -202,7 +202,8 @@ def run_trials(
     `progress` is set and stderr is a terminal; `on_row` is called in this process with each
     row as it finishes, in the order they finish. A trial that takes longer than
     `trial_timeout_s` of wall-clock time (None: `default_trial_timeout_s` of the run's time
-    limit) is `hung`. Bad input raises MazebotError before any trial; Ctrl-C and SIGTERM
+    limit) is `hung`. Bad input raises MazebotError before any trial, and the mazes' warnings
+    go to `warn` once, before the first trial; Ctrl-C and SIGTERM
     raise TrialsInterrupted (mazebot.trial_workers) with the finished rows. `base.seed` and `base.trace` are not
     used: each trial has its own seed and no trace.
     """
@@ -224,7 +225,7 @@ def run_trials(
     # they start up meanwhile
     idle: list[Worker[TrialRow]] = [Worker(context, trial_timeout_s) for _ in range(jobs)]
     try:
-        params = check(base, mazes)
+        params = check(base, mazes, warn)
         trials = [
             _Trial(
                 replace(base, maze=maze, seed=seed + i, trace=None),
@@ -241,17 +242,22 @@ def run_trials(
         stop_workers(idle)  # after bad input; run_pool has stopped those it had
 
 
-def check(base: RunSettings, mazes: Sequence[str | None]) -> dict[str, Any]:
+def check(
+    base: RunSettings,
+    mazes: Sequence[str | None],
+    warn: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
     """Load every input as a trial would (robot, tree, backend, each maze) and raise
-    MazebotError at the first file with mistakes; the tree's resolved parameters."""
+    MazebotError at the first file with mistakes, telling the mazes' warnings to `warn`;
+    the tree's resolved parameters."""
     registry = default_registry()
     profile = resolved_profile(base)
     tree = compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
     factory = registry.backend(base.backend)
     for maze in mazes:
-        if maze is not None:
-            load_maze(maze, base.cell_cm)  # also for backends that ignore the maze
-        factory(backend_options(replace(base, maze=maze), profile)).close()
+        settings = replace(base, maze=maze)
+        check_maze(settings, profile, warn)  # a named maze also for backends that ignore it
+        factory(backend_options(settings, profile)).close()
     return dict(tree.params)
 
 

@@ -11,6 +11,7 @@ against the robot's sensors exactly as a mock run would, and is closed at once.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -57,17 +58,24 @@ def _score(data: Map, keys: tuple[str, ...]) -> float:
 
 
 def validate_file(
-    path: Path, robot: RobotProfile | None = None, cell_cm: float | None = None
+    path: Path,
+    robot: RobotProfile | None = None,
+    cell_cm: float | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> str:
     """Check one file as a whole; return its kind, or raise MazebotError with every problem.
 
     Sensor names in a tree or scenario are checked against `robot`'s (the default robot's
-    when None). A maze is read at `cell_cm` when given (--cell-cm)."""
+    when None). A maze is read at `cell_cm` when given (--cell-cm); its warnings (no path
+    to the goal) go to `warn`."""
     kind = kind_of(path)
     if kind == "maze":
         from mazebot.maze import load_maze
 
-        load_maze(path, cell_cm)
+        maze = load_maze(path, cell_cm)
+        if warn is not None:
+            for warning in maze.warnings:
+                warn(warning)
     elif kind == "robot":
         from mazebot.profile import load_profile
 

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import pytest
-from mazebot.backends.sim import SimRobot
+from mazebot.backends.sim import Referee, SimRobot
 
 from mazebot.maze import Maze, Pose, Wall, parse_maze
-from mazebot.outcome import ordinal
+from mazebot.outcome import EXIT_CODES, Outcome, ordinal
 from mazebot.profile import load_profile
+from mazebot.robot import Verdict
 
 PROFILE = load_profile("robots/ev3_paper.yaml")
 SPEED = 360.0  # deg/s: about 17.6 cm/s
@@ -124,3 +125,46 @@ def test_a_verdict_is_final() -> None:
 )
 def test_ordinals(n: int, text: str) -> None:
     assert ordinal(n) == text
+
+
+UNSOLVABLE = """\
+cell_cm: 30
+map: |
+  o---o---o---o
+  | S         |
+  o   o---o---o
+  |       | G |
+  o---o---o---o
+"""
+
+
+def test_seeing_every_reachable_cell_of_a_maze_without_a_solution_is_no_solution() -> None:
+    maze = parse_maze(UNSOLVABLE, "closed.yaml")
+    assert maze.route() == [] and len(maze.reachable_cells()) == 5
+    referee = Referee(maze, (15.0, 45.0, -90.0))
+    tour = [(15, 45), (15, 15), (45, 15), (15, 15), (15, 45), (45, 45)]
+    for i, (x, y) in enumerate(tour):
+        assert referee.observe(i * 2.0, (x, y, 0.0), 0.0) is None  # 4 of 5 cells seen
+    verdict = referee.observe(82.15, (75.0, 45.0, 0.0), 0.0)
+    assert verdict is not None and verdict.outcome == "no_solution"
+    assert (
+        verdict.reason == "no_solution: saw all 5 reachable cells, no path to the goal, at 82.15 s"
+    )
+    assert verdict.details["reachable_cells"] == 5
+    assert EXIT_CODES["no_solution"] == 1
+    assert Outcome("no_solution", verdict.reason, 82.15, 1, 0, 0.0, "referee").exit_code == 1
+
+
+def test_a_maze_with_a_solution_never_ends_as_no_solution() -> None:
+    maze = parse_maze(UNSOLVABLE.replace("|       | G |", "|         G |"), "open.yaml")
+    referee = Referee(maze, (15.0, 45.0, -90.0))
+    for i, (x, y) in enumerate([(15, 45), (45, 45), (75, 45), (15, 15), (45, 15)]):
+        assert referee.observe(i * 2.0, (x, y, 0.0), 0.0) is None
+    assert referee.observe(20.0, (75.0, 15.0, 0.0), 0.0).outcome == "reached_goal"
+
+
+def test_an_unsolvable_maze_not_yet_seen_ends_at_the_time_limit() -> None:
+    referee = Referee(parse_maze(UNSOLVABLE, "closed.yaml"), (15.0, 45.0, -90.0))
+    assert referee.observe(0.0, (15.0, 45.0, 0.0), 0.0) is None
+    ending = referee.judge_ending(Verdict("timeout", "time limit 300 s"), 300.0, (15, 45, 0))
+    assert ending.outcome == "timeout"

@@ -10,7 +10,9 @@ It samples the robot at a fixed period of simulated time and judges:
   robot scraping along a wall is not stopped, and only its contact time is counted);
 - `stuck`: the robot moved less than `stuck_distance_cm` in `stuck_time_s`;
 - `loop`: the robot entered the same cell with the same heading (rounded to 90 degrees)
-  `loop_entries` times.
+  `loop_entries` times;
+- `no_solution` (a maze with no path from the start to the goal): the robot has entered
+  every cell reachable from the start, so it has seen there is no way on.
 
 It follows the robot along the maze's route (`Maze.route`): progress is the highest route
 index of the route cells it has entered, and the route turn it is at is 1 + the corners
@@ -113,6 +115,9 @@ class Referee:
         self._route_index = {cell: i for i, cell in enumerate(self.route)}
         self.corners = route_corners(self.route)
         self.progress = 0  # the highest route index entered
+        self.seen: set[Cell] = set()  # the cells entered
+        unsolvable = not self.route and bool(maze.goal_cells or maze.exits)
+        self._reachable = len(maze.reachable_cells()) if unsolvable else 0
         self.faults: list[dict[str, Any]] = []
         self._success = "reached_goal" if maze.goal_cells else "escaped"
 
@@ -185,6 +190,15 @@ class Referee:
         if cell is None:
             return None
         self.progress = max(self.progress, self._route_index.get(cell, 0))
+        self.seen.add(cell)
+        if self._reachable and len(self.seen) >= self._reachable:
+            return self._end(
+                "no_solution",
+                time_s,
+                {**_where(x, y, heading_deg), "reachable_cells": self._reachable},
+                f"no_solution: saw all {self._reachable} reachable cells, no path to the goal,",
+                0,
+            )
         key = (cell, round(heading_deg / 90.0) % 4)
         self.entries[key] = count = self.entries.get(key, 0) + 1
         if count < self.rules.loop_entries:
