@@ -8,8 +8,10 @@ Headings are degrees counter-clockwise from east: east 0, north 90, west 180, so
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import pairwise
 from pathlib import Path
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
@@ -69,6 +71,12 @@ class Pose:
     x_cm: float
     y_cm: float
     heading_deg: float
+
+
+def route_corners(route: Sequence[Cell]) -> tuple[int, ...]:
+    """The indices of the route cells where the direction of travel changes."""
+    steps = [(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(route)]
+    return tuple(i for i in range(1, len(steps)) if steps[i] != steps[i - 1])
 
 
 @dataclass(frozen=True)
@@ -159,6 +167,15 @@ class Maze:
         while (parent := parents[path[-1]]) is not None:
             path.append(parent)
         return path[::-1]
+
+    def route_corners(self) -> tuple[int, ...]:
+        """The indices of `route()`'s cells where it turns (`route_corners`)."""
+        return route_corners(self.route())
+
+    @property
+    def route_turns(self) -> int:
+        """How many turns the shortest route makes: its corners; 0 without a route."""
+        return len(self.route_corners())
 
 
 def load_maze(path: str | Path, cell_cm: float | None = None) -> Maze:

@@ -670,3 +670,24 @@ def test_cell_cm_overrides_a_yaml_maze() -> None:
     maze = load_maze(PAPER, 40.0)
     assert maze.cell_cm == 40.0 and maze.width_cm == 160.0
     assert maze.start.y_cm == 20.0
+
+
+def test_every_maze_knows_its_route_corners_and_turns() -> None:
+    paper = load_maze(PAPER)
+    assert paper.route_corners() == (2, 4, 6, 7, 9, 10)
+    assert paper.route_turns == 6  # the paper's 6 turns
+    assert load_maze(DEAD_END).route_turns == 6
+    assert parse_maze(_open_grid(1, 3), "line.txt").route_turns == 0  # straight north
+    closed = load_maze(MICROMOUSE / "training" / "minimaze.txt")
+    assert closed.route_corners() == () and closed.route_turns == 0
+
+
+@pytest.mark.parametrize("path", CLASSIC, ids=lambda p: p.stem)
+def test_the_route_turns_are_its_changes_of_direction(path: Path) -> None:
+    maze = load_maze(path)
+    route = maze.route()
+    steps = [(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(route)]
+    changes = sum(1 for s, t in pairwise(steps) if s != t)
+    assert maze.route_turns == changes > 0
+    for i in maze.route_corners():
+        assert steps[i - 1] != steps[i]

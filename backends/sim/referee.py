@@ -28,12 +28,10 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left
-from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import pairwise
 from typing import Any
 
-from mazebot.maze import Maze
+from mazebot.maze import Maze, route_corners
 from mazebot.maze_grid import Cell
 from mazebot.outcome import turn_phrase
 from mazebot.robot import Verdict
@@ -69,12 +67,6 @@ class Rules:
     cell_margin_cm: float = 2.0  # a cell counts as entered this far inside it
     turn_check_min_deg: float = 45.0  # in-place turns of the wheels this large are checked
     turn_tolerance_deg: float = 10.0  # the body may turn this much less than the wheels
-
-
-def route_corners(route: Sequence[Cell]) -> tuple[int, ...]:
-    """The indices of the route cells where the direction of travel changes."""
-    steps = [(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(route)]
-    return tuple(i for i in range(1, len(steps)) if steps[i] != steps[i - 1])
 
 
 def fault_detail(fault: dict[str, Any]) -> str:
@@ -113,7 +105,7 @@ class Referee:
         self.entries: dict[tuple[tuple[int, int], int], int] = {}
         self.route = maze.route()
         self._route_index = {cell: i for i, cell in enumerate(self.route)}
-        self.corners = route_corners(self.route)
+        self.corners = route_corners(self.route)  # the route of `maze.route_corners()`
         self.progress = 0  # the highest route index entered
         self.seen: set[Cell] = set()  # the cells entered
         unsolvable = not self.route and bool(maze.goal_cells or maze.exits)
