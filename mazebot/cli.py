@@ -773,7 +773,7 @@ def _validate(args: argparse.Namespace) -> int:
     failed = False
     for file in args.files:
         try:
-            kind = validate_file(find(file), robot, args.cell_cm, _warn)
+            kind = validate_file(find(file), robot, args.cell_cm, _warn, fit=bool(args.robot))
         except MazebotError as error:
             failed = True
             for problem in error.problems:

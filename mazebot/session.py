@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError, Problem, RunFault
+from mazebot.fit import check_fit
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze, load_maze
 from mazebot.outcome import Outcome
@@ -45,11 +46,14 @@ def run_maze(settings: RunSettings) -> Maze | None:
 def check_maze(
     settings: RunSettings, profile: RobotProfile, warn: Callable[[str], None] | None = None
 ) -> Maze | None:
-    """The run's maze (`run_maze`), its warnings told to `warn`; None for a run in none."""
+    """The run's maze (`run_maze`), its warnings told to `warn`, and the robot checked to
+    fit its roads (mazebot.fit); None for a run in none."""
     maze = run_maze(settings)
-    if maze is not None and warn is not None:
+    if maze is not None:
         for warning in maze.warnings:
-            warn(warning)
+            if warn is not None:
+                warn(warning)
+        check_fit(profile, maze)
     return maze
 
 

@@ -253,11 +253,11 @@ def check(
     registry = default_registry()
     profile = resolved_profile(base)
     tree = compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
+    for maze in mazes:  # a named maze also for backends that ignore it
+        check_maze(replace(base, maze=maze), profile, warn)
     factory = registry.backend(base.backend)
     for maze in mazes:
-        settings = replace(base, maze=maze)
-        check_maze(settings, profile, warn)  # a named maze also for backends that ignore it
-        factory(backend_options(settings, profile)).close()
+        factory(backend_options(replace(base, maze=maze), profile)).close()
     return dict(tree.params)
 
 

@@ -62,12 +62,13 @@ def validate_file(
     robot: RobotProfile | None = None,
     cell_cm: float | None = None,
     warn: Callable[[str], None] | None = None,
+    fit: bool = False,
 ) -> str:
     """Check one file as a whole; return its kind, or raise MazebotError with every problem.
 
     Sensor names in a tree or scenario are checked against `robot`'s (the default robot's
     when None). A maze is read at `cell_cm` when given (--cell-cm); its warnings (no path
-    to the goal) go to `warn`."""
+    to the goal) go to `warn`; with `fit`, `robot` must fit its roads (mazebot.fit)."""
     kind = kind_of(path)
     if kind == "maze":
         from mazebot.maze import load_maze
@@ -76,6 +77,10 @@ def validate_file(
         if warn is not None:
             for warning in maze.warnings:
                 warn(warning)
+        if fit and robot is not None:
+            from mazebot.fit import check_fit
+
+            check_fit(robot, maze)
     elif kind == "robot":
         from mazebot.profile import load_profile
 
