@@ -3,6 +3,7 @@ roads they drive in."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -137,3 +138,39 @@ def test_validate_at_30_cm_fits_the_paper_robot_in_every_contest_file(
 
 def test_validate_without_robot_checks_the_maze_alone(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", str(UK)]) == 0
+
+
+MICROMOUSE_ROBOT = ROOT / "robots" / "micromouse.yaml"
+
+
+def test_the_micromouse_robot_is_a_valid_shipped_robot(capsys: pytest.CaptureFixture[str]) -> None:
+    from mazebot.shipped import find
+
+    assert main(["validate", str(MICROMOUSE_ROBOT)]) == 0
+    assert find("micromouse", "robots").resolve() == MICROMOUSE_ROBOT
+    profile = load_profile(MICROMOUSE_ROBOT)
+    assert profile.sensor_names == ("front", "left", "right")
+    every_number_explained = [
+        line
+        for line in MICROMOUSE_ROBOT.read_text().splitlines()
+        if ":" in line and line.split(":")[-1].strip()[:1].isdigit() and "#" not in line
+    ]
+    assert every_number_explained == []
+
+
+@pytest.mark.parametrize("path", CLASSIC, ids=lambda p: p.stem)
+def test_the_micromouse_robot_fits_every_classic_maze_at_18_cm(path: Path) -> None:
+    maze = load_maze(path)
+    assert maze.cell_cm == 18.0
+    check_fit(load_profile(MICROMOUSE_ROBOT), maze)
+
+
+def test_the_micromouse_robot_runs_hill_climb_in_a_classic_maze_to_a_verdict(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    maze = str(CLASSIC[0])
+    args = ["run", "hill_climb", "--robot", str(MICROMOUSE_ROBOT), "--maze", maze, "--json"]
+    code = main([*args, "--time-limit-s", "60"])
+    outcome = json.loads(capsys.readouterr().out)
+    assert code == (0 if outcome["outcome"] == "reached_goal" else 1)
+    assert outcome["judged_by"] in ("referee", "runner") and outcome["reason"]
