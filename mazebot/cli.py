@@ -188,6 +188,7 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 def _parser() -> argparse.ArgumentParser:
     from mazebot import __version__
+    from mazebot.maze_command import add_maze_command
     from mazebot.plot_command import add_plot_command
 
     parser = argparse.ArgumentParser(
@@ -215,6 +216,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_export_command(command)
     _add_examples_command(command)
     add_plot_command(command)
+    add_maze_command(command)
     return parser
 
 

@@ -194,7 +194,8 @@ def _braid(
 ) -> set[Pair]:
     """`pct` percent (rounded up) of the walls that may go, chosen at random."""
     removable = [p for p in pairs(cols, rows) if p not in passages and p not in rules.closed]
-    return set(rng.sample(removable, math.ceil(len(removable) * pct / 100)))
+    count = math.ceil(len(removable) * pct / 100)  # a tiny pct can underflow to 0
+    return set(rng.sample(removable, max(count, 1) if pct > 0 and removable else count))
 
 
 class _Forest:

@@ -27,7 +27,7 @@ GENERATE = "write a random maze of SIZE cells to FILE, YAML or micromouse .txt"
 def add_maze_command(command: ParserFactory) -> argparse.ArgumentParser:
     """Add `maze generate ...`; the handler is `args.command`."""
     maze = command("maze", SUMMARY)
-    sub = maze.add_subparsers(required=True, metavar="SUBCOMMAND")
+    sub = maze.add_subparsers(required=True, metavar="SUBCOMMAND", help="generate: a random maze")
     gen = sub.add_parser(
         "generate",
         help=GENERATE,
@@ -35,7 +35,13 @@ def add_maze_command(command: ParserFactory) -> argparse.ArgumentParser:
         epilog=maze.epilog,
         formatter_class=maze.formatter_class,
     )
-    gen.add_argument("-o", "--output", required=True, metavar="FILE", help="the maze file to write")
+    gen.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="FILE",
+        help="the maze file to write, .yaml or .txt (required)",
+    )
     gen.add_argument(
         "--size",
         default="16x16",

@@ -15,13 +15,28 @@ from mazebot.cli import _parser, main
 from mazebot.profile import load_profile
 from mazebot.shipped import DEFAULT_ROBOT
 
-COMMANDS = ("run", "trials", "plot", "validate", "nodes", "export", "examples")
+COMMANDS = (
+    "run",
+    "trials",
+    "plot",
+    "maze",
+    "maze generate",
+    "validate",
+    "nodes",
+    "export",
+    "examples",
+)
 
 
-def _commands() -> dict[str, argparse.ArgumentParser]:
-    parser = _parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return dict(sub.choices)
+def _commands(parser: argparse.ArgumentParser | None = None) -> dict[str, argparse.ArgumentParser]:
+    """Every command by name, subcommands too ("maze generate")."""
+    found: dict[str, argparse.ArgumentParser] = {}
+    for action in (parser or _parser())._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, command in action.choices.items():
+                found[name] = command
+                found.update({f"{name} {k}": v for k, v in _commands(command).items()})
+    return found
 
 
 def _flat(text: str) -> str:

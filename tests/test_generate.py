@@ -287,3 +287,18 @@ def test_the_examples_of_the_page_are_what_the_command_writes(
     page = (Path(__file__).parent.parent / "docs" / "generate.md").read_text(encoding="utf-8")
     assert _run("-o", str(tmp_path / name), *flags) == 0
     assert (tmp_path / name).read_text() in page
+
+
+def test_the_command_line_writes_a_maze_that_loads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from mazebot.cli import main
+    from mazebot.maze import load_maze
+
+    out = tmp_path / "m.yaml"
+    assert main(["maze", "generate", "--size", "5x4", "--seed", "3", "-o", str(out)]) == 0
+    assert capsys.readouterr().out.startswith(f"wrote {out}: 5 x 4 cells, backtracker")
+    maze = load_maze(out)
+    assert (maze.cols, maze.rows) == (5, 4) and maze.route()
+    assert main(["maze", "generate", "--size", "5x5", "--goal", "centre", "-o", str(out)]) == 2
+    assert "--goal centre needs an even number" in capsys.readouterr().err
