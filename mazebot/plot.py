@@ -117,7 +117,12 @@ def load_run(
         )
     if maze is None:
         maze_file = header.get("maze") or (DEFAULT_MAZE if header.get("backend") == "sim" else None)
-        maze = _from_header(trace_path, "maze", maze_file, load_maze, "mazes")
+        cell_cm = header.get("cell_cm")  # the run's --cell-cm, if it had one
+
+        def load_at_cell_size(path: str) -> Maze:
+            return load_maze(path, cell_cm)
+
+        maze = _from_header(trace_path, "maze", maze_file, load_at_cell_size, "mazes")
     if profile is None:
         robot_file = header.get("robot") or DEFAULT_ROBOT
         profile = _from_header(trace_path, "robot", robot_file, load_profile, "robots")

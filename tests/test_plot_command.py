@@ -152,3 +152,14 @@ def test_mazebot_plot_exits_2_on_bad_input(
         capsys.readouterr().err
         == f"mazebot: error: {tmp_path / 'nope.jsonl'}: no such trace file\n"
     )
+
+
+def test_a_trace_is_drawn_at_the_cell_size_it_ran_at(tmp_path: Path) -> None:
+    from mazebot.plot import load_run
+    from mazebot.session import run
+    from mazebot.settings import RunSettings
+
+    trace = tmp_path / "big.jsonl"
+    tree = str(Path(__file__).parent.parent / "trees" / "hill_climb.yaml")
+    run(RunSettings(tree=tree, cell_cm=40.0, time_limit_s=1.0, trace=str(trace)))
+    assert load_run(trace).maze.cell_cm == 40.0
