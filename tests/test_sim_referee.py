@@ -151,6 +151,7 @@ def test_seeing_every_reachable_cell_of_a_maze_without_a_solution_is_no_solution
         verdict.reason == "no_solution: saw all 5 reachable cells, no path to the goal, at 82.15 s"
     )
     assert verdict.details["reachable_cells"] == 5
+    assert verdict.turn == 0  # no route, so no route turn to fail at
     assert EXIT_CODES["no_solution"] == 1
     assert Outcome("no_solution", verdict.reason, 82.15, 1, 0, 0.0, "referee").exit_code == 1
 
