@@ -8,6 +8,7 @@ in a checkout they are the folders at its top. A shipped file can be named witho
 from __future__ import annotations
 
 import shutil
+from collections.abc import Callable
 from importlib.resources import files
 from pathlib import Path
 
@@ -25,14 +26,23 @@ def find(name: str | Path, *kinds: str) -> Path:
     one of `kinds` (all if none: `hill_climb`, `hill_climb.yaml` or `trees/hill_climb.yaml`),
     else the path as given, for its loader to report as missing."""
     path = Path(name)
-    if path.exists() or path.is_absolute():
+    if path.is_absolute() or _is(path, Path.exists):
         return path
     root = examples_root()
     for kind in kinds or KINDS:
         for candidate in (root / kind / path, root / kind / f"{path}.yaml"):
-            if candidate.is_file():
+            if _is(candidate, Path.is_file):
                 return candidate
-    return root / path if (root / path).is_file() else path
+    return root / path if _is(root / path, Path.is_file) else path
+
+
+def _is(path: Path, test: Callable[[Path], bool]) -> bool:
+    """`test(path)`, False where the name itself is bad (too long, a NUL in it): its
+    loader then says so."""
+    try:
+        return test(path)
+    except (OSError, ValueError):
+        return False
 
 
 def copy_examples(target: Path) -> tuple[list[Path], list[Path]]:

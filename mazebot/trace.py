@@ -25,6 +25,7 @@ from typing import IO, Any, NamedTuple
 
 from mazebot.errors import Mark, MazebotError
 from mazebot.source import _not_regular
+from mazebot.trace_check import problem
 
 STATUS_LETTERS = {"SUCCESS": "S", "FAILURE": "F", "RUNNING": "R", "INVALID": "-"}
 
@@ -93,14 +94,21 @@ def load_trace(path: str | Path) -> Trace:
     outcome: dict[str, Any] | None = None
     for number, line in _lines(path):
         record = _record(path, number, line)
-        if "header" in record:
-            header = record["header"]
-        elif "stop" in record:
-            stop = record["stop"]
-        elif "outcome" in record:
-            outcome = record["outcome"]
+        kind = next((k for k in ("header", "stop", "outcome") if k in record), "tick")
+        payload = record if kind == "tick" else record[kind]
+        wrong = problem(kind, payload)
+        if not wrong and kind == "tick" and len(payload["status"]) != len(header.get("nodes", [])):
+            wrong = "a tick's 'status' needs one letter for each node of the header"
+        if wrong:
+            raise MazebotError.at(Mark(str(path), number, 1), f"not a mazebot trace: {wrong}")
+        if kind == "header":
+            header = payload
+        elif kind == "stop":
+            stop = payload
+        elif kind == "outcome":
+            outcome = payload
         else:
-            ticks.append(record)
+            ticks.append(payload)
     return Trace(header, ticks, stop, outcome)
 
 
@@ -116,7 +124,7 @@ def _record(path: str | Path, number: int, line: bytes) -> dict[str, Any]:
     """One line's JSON object."""
     where = Mark(str(path), number, 1)
     try:
-        record = json.loads(line.rstrip(b"\r\n").decode("utf-8"))
+        record = json.loads(line.rstrip(b"\r\n").decode("utf-8"), parse_constant=_no_constant)
     except UnicodeDecodeError as exc:
         raise MazebotError.at(
             where, f"not a mazebot trace: not UTF-8 text ({exc.reason})"
@@ -124,12 +132,19 @@ def _record(path: str | Path, number: int, line: bytes) -> dict[str, Any]:
     except json.JSONDecodeError as exc:
         where = Mark(str(path), number, exc.colno)
         raise MazebotError.at(where, f"not a mazebot trace: not JSON ({exc.msg})") from None
+    except ValueError as exc:  # NaN or Infinity (_no_constant)
+        raise MazebotError.at(where, f"not a mazebot trace: {exc}") from None
     except RecursionError:
         raise MazebotError.at(where, "not a mazebot trace: JSON nested too deeply") from None
     if not isinstance(record, dict):
         kind = type(record).__name__
         raise MazebotError.at(where, f"not a mazebot trace: a {kind}, not a JSON object")
     return record
+
+
+def _no_constant(name: str) -> Any:
+    """NaN and Infinity, which Python's JSON reads but no trace holds."""
+    raise ValueError(f"{name} is not a number a trace holds")
 
 
 def _lines(path: str | Path) -> Iterator[tuple[int, bytes]]:

@@ -124,6 +124,9 @@ ADDRESS = "expected HOST or HOST:PORT, e.g. ev3dev.local or 192.168.1.20:18812"
         ),
         ([*RUN, "--model", "ultrasonic.rays"], "--model ultrasonic.rays: expected KEY=VALUE"),
         ([*RUN, "--model", "sonar.rays=3"], "--model sonar.rays: unknown key 'sonar.rays'"),
+        ([*RUN, "--robot", "r" * 400 + ".yaml"], "cannot read robot profile: File name too long"),
+        (["run", "hill_climb", "--maze", "m" * 400 + ".yaml"], "cannot read maze file: File name"),
+        (["run", "t" * 400 + ".yaml"], "cannot read tree file: File name too long"),
     ],
 )
 def test_a_number_out_of_range_is_bad_input(
