@@ -522,36 +522,29 @@ def _add_number_options(parser: argparse.ArgumentParser) -> None:
 
 def _seconds(low: float, high: float) -> Callable[[str], float]:
     """A flag's seconds: a finite number from `low` to `high`."""
-
-    def seconds(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not (math.isfinite(value) and low <= value <= high):
-            raise argparse.ArgumentTypeError(
-                f"expected a number of seconds from {low:g} to {high:g}, got {text!r}"
-            )
-        return value
-
-    return seconds
+    return _number("seconds", low, high)
 
 
 def _centimetres(low: float, high: float) -> Callable[[str], float]:
     """A flag's length: a finite number of cm from `low` to `high`."""
+    return _number("cm", low, high)
 
-    def centimetres(text: str) -> float:
+
+def _number(unit: str, low: float, high: float) -> Callable[[str], float]:
+    """A flag's finite number of `unit` from `low` to `high`."""
+
+    def number(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
         if not (math.isfinite(value) and low <= value <= high):
             raise argparse.ArgumentTypeError(
-                f"expected a number of cm from {low:g} to {high:g}, got {text!r}"
+                f"expected a number of {unit} from {low:g} to {high:g}, got {text!r}"
             )
         return value
 
-    return centimetres
+    return number
 
 
 def _whole(low: int, high: int) -> Callable[[str], int]:
