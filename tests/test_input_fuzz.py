@@ -41,6 +41,7 @@ from unittest import mock
 import py_trees
 import pytest
 import yaml
+from fuzz_text import mutants
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from mazebot.backends.mock import Scenario, load_scenario
@@ -373,43 +374,6 @@ MAZE_CHARS = "o-| SG\t\r\n.x"
 
 
 @st.composite
-def mutated(draw: st.DrawFn, text: str, alphabet: str = CHARS) -> str:
-    """The text with a few characters or lines deleted, inserted, replaced, swapped."""
-    for _ in range(draw(st.integers(1, 4))):
-        lines = text.split("\n")
-        kind = draw(
-            st.sampled_from(
-                ["delete", "insert", "replace", "del_line", "dup_line", "swap", "indent"]
-            )
-        )
-        at = draw(st.integers(0, max(len(text) - 1, 0)))
-        line = draw(st.integers(0, len(lines) - 1))
-        any_char = st.characters(exclude_categories=("Cs",))
-        char = draw(st.one_of(st.sampled_from(alphabet), any_char))
-        if kind == "delete":
-            text = text[:at] + text[at + draw(st.integers(1, 8)) :]
-        elif kind == "insert":
-            text = text[:at] + char + text[at:]
-        elif kind == "replace":
-            text = text[:at] + char + text[at + 1 :]
-        elif kind == "del_line":
-            del lines[line]
-            text = "\n".join(lines)
-        elif kind == "dup_line":
-            lines.insert(line, lines[line])
-            text = "\n".join(lines)
-        elif kind == "swap":
-            other = draw(st.integers(0, len(lines) - 1))
-            lines[line], lines[other] = lines[other], lines[line]
-            text = "\n".join(lines)
-        else:
-            delta = draw(st.integers(-4, 4))
-            lines[line] = " " * delta + lines[line] if delta > 0 else lines[line][-delta:]
-            text = "\n".join(lines)
-    return text
-
-
-@st.composite
 def walls_moved(draw: st.DrawFn, text: str) -> str:
     """A micromouse grid with walls taken away or added and S or G moved: still a grid,
     so the checks of the start, the goal and the paths get their turn."""
@@ -437,8 +401,8 @@ def inputs(text: str, alphabet: str = CHARS) -> st.SearchStrategy[str]:
     """Number replacements, structural mutations, and both at once."""
     return st.one_of(
         with_numbers(text),
-        mutated(text, alphabet),
-        with_numbers(text).flatmap(lambda t: mutated(t, alphabet)),
+        mutants(text, alphabet),
+        with_numbers(text).flatmap(lambda t: mutants(t, alphabet)),
     )
 
 
@@ -704,7 +668,7 @@ def test_yaml_mazes(
 @FUZZ
 @given(
     text=st.one_of(
-        *(st.one_of(mutated(text, MAZE_CHARS), walls_moved(text)) for text in TEXT_MAZES)
+        *(st.one_of(mutants(text, MAZE_CHARS), walls_moved(text)) for text in TEXT_MAZES)
     ),
     cell_cm=CELL_SIZES,
 )

@@ -18,9 +18,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import pytest
+from fuzz_text import mutants
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_input_fuzz import FUZZ, HANG_S, bounded, mutated
+from test_input_fuzz import CHARS, FUZZ, HANG_S, bounded
 
 from mazebot.errors import MazebotError
 from mazebot.plot import figure, load_run
@@ -88,7 +89,9 @@ def report_tally() -> Iterator[None]:
 def test_a_mutated_trace_is_drawn_or_refused_with_its_name(
     data: st.DataObject, trace_text: str, tmp_path_factory: pytest.TempPathFactory
 ) -> None:
-    text = data.draw(st.one_of(with_json_numbers(trace_text), mutated(trace_text)), label="trace")
+    text = data.draw(
+        st.one_of(with_json_numbers(trace_text), mutants(trace_text, CHARS)), label="trace"
+    )
     path = tmp_path_factory.getbasetemp() / "fuzzed.jsonl"
     path.write_text(text, encoding="utf-8")
     try:
