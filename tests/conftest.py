@@ -13,8 +13,11 @@ from mazebot.backends.mock import MockRobot, parse_scenario
 
 from mazebot.compiler import CompiledTree, compile_tree
 from mazebot.kinematics import Kinematics
+from mazebot.node import Leaf
+from mazebot.node_type import NodeType
 from mazebot.outcome import Outcome
 from mazebot.profile import RobotProfile, load_profile
+from mazebot.registry import discover
 from mazebot.runner import Runner
 from mazebot.source import load_text
 from mazebot.trace import TraceWriter
@@ -54,6 +57,21 @@ def make_tree(tmp_path: Path, paper_robot: RobotProfile) -> Callable[..., Compil
         if not isinstance(text, Path):
             path.write_text(text, encoding="utf-8")
         return compile_tree(path, overrides, paper_robot.sensor_names)
+
+    return make
+
+
+@pytest.fixture
+def one_node_tree(tmp_path: Path, paper_robot: RobotProfile) -> Callable[..., CompiledTree]:
+    """A tree of one node of a test's own Leaf class (registered for it), with ports."""
+
+    def make(node: type[Leaf], ports: str = "") -> CompiledTree:
+        registry = discover()
+        registry.add(NodeType.leaf(node, origin=f"tests:{node.__name__}"))
+        path = tmp_path / f"{node.__name__}.yaml"
+        body = f"{node.__name__}: {{{ports}}}" if ports else node.__name__
+        path.write_text(f"trees:\n  Main:\n    {body}\n", encoding="utf-8")
+        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
 
     return make
 

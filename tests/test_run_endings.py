@@ -9,7 +9,6 @@ import signal
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import pytest
@@ -19,12 +18,9 @@ from py_trees.common import Status
 from test_signals import SignalThenHang
 
 from mazebot import runner as runner_module
-from mazebot.compiler import CompiledTree, compile_tree
 from mazebot.kinematics import Kinematics
 from mazebot.maze import parse_maze
 from mazebot.node import Leaf
-from mazebot.node_type import NodeType
-from mazebot.registry import discover
 from mazebot.runner import Runner
 from mazebot.trace import load_trace, read_trace
 
@@ -44,20 +40,6 @@ def restored_sigint() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, before)
-
-
-@pytest.fixture
-def hanging_tree(tmp_path: Path, paper_robot: Any) -> Any:
-    """A tree of test_signals' SignalThenHang: drives, then Ctrl-C and a tick that hangs."""
-    registry = discover()
-    registry.add(NodeType.leaf(SignalThenHang, origin="tests:run_endings"))
-
-    def make(ports: str) -> CompiledTree:
-        path = tmp_path / "hang.yaml"
-        path.write_text(f"trees:\n  Main:\n    SignalThenHang: {{{ports}}}\n", encoding="utf-8")
-        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
-
-    return make
 
 
 # -- the tree's own ending, on a backend without a referee
@@ -294,23 +276,23 @@ def test_a_stop_that_failed_is_in_the_trace(make_tree, make_mock, run_tree, tmp_
 
 
 def test_a_run_cut_short_gives_the_time_of_its_last_tick(
-    hanging_tree, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
     robot = make_mock(OPEN)
     robot.advance(10.0)  # the backend's clock does not start at 0
     with restored_sigint():
-        outcome = run_tree(hanging_tree("at: 3, signals: 1"), robot, tick_s=0.25)
+        outcome = run_tree(one_node_tree(SignalThenHang, "at: 3, signals: 1"), robot, tick_s=0.25)
     assert outcome.outcome == "interrupted" and outcome.ticks == 2
     assert outcome.time_s == 0.5  # the third tick, at 0.5 s into the run, hung
 
 
 def test_a_run_cut_short_on_its_first_tick_took_no_time(
-    hanging_tree, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
     with restored_sigint():
-        outcome = run_tree(hanging_tree("at: 1, signals: 1"), make_mock(OPEN))
+        outcome = run_tree(one_node_tree(SignalThenHang, "at: 1, signals: 1"), make_mock(OPEN))
     assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
 
 
@@ -369,21 +351,15 @@ class HaltHangs(Leaf):
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:
             self.halt_returned = False
-            deadline = time.monotonic() + 10.0  # the test fails, not hangs, if nothing
-            while time.monotonic() < deadline:  # cuts this short
-                pass
+            busy(10.0)
             self.halt_returned = True
 
 
 def test_a_halt_that_hangs_after_ctrl_c_is_cut_short_and_the_outcome_stands(
-    make_mock, run_tree, tmp_path, paper_robot, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
-    registry = discover()
-    registry.add(NodeType.leaf(HaltHangs, origin="tests:run_endings"))
-    path = tmp_path / "halt.yaml"
-    path.write_text("trees:\n  Main:\n    HaltHangs\n", encoding="utf-8")
-    compiled = compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
+    compiled = one_node_tree(HaltHangs)
     robot = make_mock(OPEN)
     with restored_sigint():
         outcome = run_tree(compiled, robot)
@@ -439,30 +415,15 @@ def test_a_time_limit_must_be_above_zero(make_tree, make_mock, paper_robot, limi
         )
 
 
-class HangsTwice(Leaf):
-    """Drive; on the second tick send Ctrl-C and hang; when halted, hang again (each for
-    up to 10 s of wall-clock time): both must be cut short."""
-
-    category = "action"
-    halt_returned: bool | None = None
-
-    def initialise(self) -> None:
-        super().initialise()
-        self.seen = 0
+class HangsTwice(HaltHangs):
+    """HaltHangs whose second tick, after sending Ctrl-C, hangs too (for up to 10 s of
+    wall-clock time): the tick and then the halt must both be cut short."""
 
     def update(self) -> Status:
-        self.ctx.drive(10.0)
-        self.seen += 1
+        status = super().update()
         if self.seen == 2:
-            signal.raise_signal(signal.SIGINT)
             busy(10.0)
-        return Status.RUNNING
-
-    def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID:
-            self.halt_returned = False
-            busy(10.0)
-            self.halt_returned = True
+        return status
 
 
 class SetupHangs(Leaf):
@@ -485,23 +446,11 @@ def busy(seconds: float) -> None:
         pass
 
 
-@pytest.fixture
-def with_node(tmp_path: Path, paper_robot: Any) -> Any:
-    def make(node: type[Leaf]) -> CompiledTree:
-        registry = discover()
-        registry.add(NodeType.leaf(node, origin="tests:run_endings"))
-        path = tmp_path / "node.yaml"
-        path.write_text(f"trees:\n  Main:\n    {node.__name__}\n", encoding="utf-8")
-        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
-
-    return make
-
-
 def test_a_tick_and_then_a_halt_that_hang_are_both_cut_short(
-    with_node, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
-    compiled = with_node(HangsTwice)
+    compiled = one_node_tree(HangsTwice)
     robot = make_mock(OPEN)
     with restored_sigint():
         outcome = run_tree(compiled, robot)
@@ -513,13 +462,13 @@ def test_a_tick_and_then_a_halt_that_hang_are_both_cut_short(
 
 
 def test_a_run_cut_short_while_setting_up_took_no_time(
-    with_node, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
     robot = make_mock(OPEN)
     robot.advance(10.0)  # the backend's clock does not start at 0
     with restored_sigint():
-        outcome = run_tree(with_node(SetupHangs), robot)
+        outcome = run_tree(one_node_tree(SetupHangs), robot)
     assert (outcome.outcome, outcome.ticks, outcome.time_s) == ("interrupted", 0, 0.0)
 
 
@@ -534,12 +483,12 @@ class FailsThenHaltHangs(HaltHangs):
 
 
 def test_an_error_then_a_halt_that_hangs_after_ctrl_c_the_error_goes_on_up(
-    with_node, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     """The halt is cut short, and the run's own error, not the runner's interrupt,
     reaches the caller: the first fault is the one to read."""
     monkeypatch.setattr(runner_module, "GRACE_S", 0.05)
-    compiled = with_node(FailsThenHaltHangs)
+    compiled = one_node_tree(FailsThenHaltHangs)
     robot = make_mock(OPEN)
     with restored_sigint(), pytest.raises(RuntimeError, match="the node broke"):
         run_tree(compiled, robot)
@@ -566,12 +515,12 @@ class StraySignals(Leaf):
 
 
 def test_an_alarm_the_runner_did_not_set_does_not_cut_the_run_short(
-    with_node, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     """After Ctrl-C the runner's alarm handler stays installed until the run is over; an
     alarm that comes when its timer is not armed (sent by someone else) is ignored."""
     StraySignals.halted = False
-    compiled = with_node(StraySignals)
+    compiled = one_node_tree(StraySignals)
     robot = make_mock(OPEN)
     stop = robot.stop
 
@@ -619,7 +568,7 @@ class SecondCtrlCInHalt(Leaf):
 
 
 def test_a_second_ctrl_c_during_a_hanging_halt_cuts_it_short_at_once(
-    with_node, make_mock, run_tree, monkeypatch
+    one_node_tree, make_mock, run_tree, monkeypatch
 ) -> None:
     """Once the motors are stopped, a second Ctrl-C is obeyed at once, long before the
     grace (made 60 s here) would cut the halt short."""
@@ -627,7 +576,7 @@ def test_a_second_ctrl_c_during_a_hanging_halt_cuts_it_short_at_once(
     SecondCtrlCInHalt.halt_returned = None
     robot = make_mock(OPEN)
     with restored_sigint():
-        outcome = run_tree(with_node(SecondCtrlCInHalt), robot)
+        outcome = run_tree(one_node_tree(SecondCtrlCInHalt), robot)
     assert (outcome.outcome, outcome.reason) == ("interrupted", "stopped by SIGINT")
     assert SecondCtrlCInHalt.halt_returned is False
     assert (robot.commands[-1].left_deg_s, robot.commands[-1].right_deg_s) == (0.0, 0.0)

@@ -23,11 +23,8 @@ from py_trees.common import Status
 
 from mazebot import runner as runner_module
 from mazebot.cli import EXIT_INTERRUPTED, main
-from mazebot.compiler import CompiledTree, compile_tree
 from mazebot.node import Leaf
-from mazebot.node_type import NodeType
 from mazebot.ports import In
-from mazebot.registry import discover
 from mazebot.trace import load_trace
 
 OPEN = "segments:\n  - sensors: {}\n"
@@ -72,16 +69,9 @@ class SignalThenHang(Leaf):
 
 
 @pytest.fixture
-def hanging_tree(tmp_path: Path, paper_robot: Any) -> Any:
-    registry = discover()
-    registry.add(NodeType.leaf(SignalThenHang, origin="tests:signals"))
-
-    def make(ports: str) -> CompiledTree:
-        path = tmp_path / "hang.yaml"
-        path.write_text(f"trees:\n  Main:\n    SignalThenHang: {{{ports}}}\n", encoding="utf-8")
-        return compile_tree(path, sensors=paper_robot.sensor_names, registry=registry)
-
-    return make
+def hanging_tree(one_node_tree: Any) -> Any:
+    """A tree of SignalThenHang with the given ports."""
+    return lambda ports: one_node_tree(SignalThenHang, ports)
 
 
 @pytest.fixture
