@@ -15,7 +15,6 @@ import json
 import os
 import re
 import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -23,6 +22,7 @@ from typing import Any
 
 import pytest
 from mazebot.backends.mock import load_scenario
+from process import mazebot
 
 from mazebot.compiler import compile_tree, parse_overrides
 from mazebot.errors import MazebotError
@@ -40,18 +40,6 @@ TEXT_MAZE = (ROOT / "mazes" / "micromouse" / "classic" / "alljapan-001-1980.txt"
 SCENARIO = (ROOT / "scenarios" / "wall_left.yaml").read_text(encoding="utf-8")
 SENSORS = ("front", "left", "right")
 HUGE = "1" + "0" * 400
-
-
-def mazebot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    """The command as a user runs it, in a fresh process; it must end within a minute."""
-    return subprocess.run(
-        [sys.executable, "-m", "mazebot", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
 
 
 def no_traceback(result: subprocess.CompletedProcess[str]) -> None:

@@ -8,13 +8,12 @@ Every expected line:column below is counted by hand from the text the test write
 from __future__ import annotations
 
 import dataclasses
-import subprocess
-import sys
 import textwrap
 from pathlib import Path
 from typing import Any
 
 import pytest
+from process import mazebot
 
 from mazebot import cli
 from mazebot.compiler import CompiledTree, compile_tree, parse_overrides
@@ -999,17 +998,6 @@ def test_cli_validate_the_example_tree(capsys: pytest.CaptureFixture[str]) -> No
     assert capsys.readouterr().out == f"{path}: ok (tree)\n"
 
 
-def _mazebot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "mazebot", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
-
-
 def test_subprocess_validate_bad_file(tmp_path: Path) -> None:
     write(
         tmp_path,
@@ -1021,7 +1009,7 @@ def test_subprocess_validate_bad_file(tmp_path: Path) -> None:
               - Stpo
         """,
     )
-    result = _mazebot("validate", "bad.yaml", cwd=tmp_path)
+    result = mazebot("validate", "bad.yaml", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stdout == ""
     assert result.stderr.startswith("mazebot: error: bad.yaml:5:9: Main/Sequence[1]: ")
@@ -1032,7 +1020,7 @@ def test_subprocess_validate_bad_file(tmp_path: Path) -> None:
 
 def test_subprocess_validate_hostile_yaml(tmp_path: Path) -> None:
     write(tmp_path, "trees: !!python/object/apply:os.system ['touch pwned']\n")
-    result = _mazebot("validate", "bad.yaml", cwd=tmp_path)
+    result = mazebot("validate", "bad.yaml", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.startswith("mazebot: error: bad.yaml:1:8: YAML tag")
     assert "Traceback" not in result.stderr
@@ -1040,7 +1028,7 @@ def test_subprocess_validate_hostile_yaml(tmp_path: Path) -> None:
 
 
 def test_subprocess_validate_the_example_tree() -> None:
-    result = _mazebot("validate", "trees/hill_climb.yaml", cwd=ROOT)
+    result = mazebot("validate", "trees/hill_climb.yaml", cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "trees/hill_climb.yaml: ok (tree)\n"
     assert result.stderr == ""
