@@ -1,8 +1,11 @@
-"""mazebot's node library: motion, sensing and decisions, on the Robot interface only.
+"""mazebot's node library: motion, sensing, decisions and mapping, on the Robot interface only.
 
 `NODES` is what the `mazebot.behaviours` entry point `core` registers.
 """
 
+from mazebot.behaviours.cell_motion import DriveCells, TurnTo
+from mazebot.behaviours.map_conditions import AtGoal, TurnCount, Visited, WallAt
+from mazebot.behaviours.mapping import SenseWalls, StartMap
 from mazebot.behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
 from mazebot.behaviours.sensing import (
     OutOfMaze,
@@ -22,6 +25,14 @@ NODES = (
     SensorGreater,
     OutOfMaze,
     ReadSensor,
+    StartMap,
+    SenseWalls,
+    DriveCells,
+    TurnTo,
+    WallAt,
+    AtGoal,
+    Visited,
+    TurnCount,
 )
 
 __all__ = ["NODES", *(node.__name__ for node in NODES)]

@@ -48,7 +48,7 @@ class DriveUntil(Action):
         return Status.RUNNING
 
 
-class _ByOdometry(Action):
+class ByOdometry(Action):
     """Moves until the wheels' tachos say a target has been reached."""
 
     target: float
@@ -78,7 +78,7 @@ class _ByOdometry(Action):
         return left - self.start_deg[0], right - self.start_deg[1]
 
 
-class DriveDistance(_ByOdometry):
+class DriveDistance(ByOdometry):
     """Drive straight a signed distance by odometry (the paper: back off 5 cm)."""
 
     ports = (
@@ -101,7 +101,7 @@ class DriveDistance(_ByOdometry):
         self.ctx.drive(speed)
 
 
-class Turn(_ByOdometry):
+class Turn(ByOdometry):
     """Turn in place by a signed angle by odometry; positive is left (the paper: 90 deg)."""
 
     ports = (

@@ -19,10 +19,10 @@ from py_trees.behaviour import Behaviour
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
 from mazebot.node import BlackboardKey
-from mazebot.ports import Port
+from mazebot.ports import REQUIRED, KeyRef, Port
 from mazebot.registry import SUBTREE, Registry, default_registry
 from mazebot.source import load_text
-from mazebot.treefile import MAX_NODES, KeyRef, Node, ParamRef, TreeFile, read_tree_file
+from mazebot.treefile import MAX_NODES, Node, ParamRef, TreeFile, read_tree_file
 
 _QUANTITY = re.compile(r"^\s*([-+]?)\s*((?:\d|\.\d).*)$")  # a number, maybe with a unit
 
@@ -72,13 +72,19 @@ def compile_tree(
     overrides: Mapping[str, Any] | None = None,
     sensors: Iterable[str] | None = None,
     registry: Registry | None = None,
+    maze: Mapping[str, Any] | None = None,
 ) -> CompiledTree:
-    """Load, check and compile a tree file; any mistake rejects the file as a whole."""
+    """Load, check and compile a tree file; any mistake rejects the file as a whole.
+
+    `maze` gives parameters from the run's maze (mazebot.maze_params): each sets the file's
+    parameter of its name, if it has one, unless `overrides` does."""
     registry = registry or default_registry()
     problems = Problems()
     try:
         source = read_tree_file(path, registry, problems)
-        return _Compiler(source, registry, dict(overrides or {}), sensors, problems).compile()
+        given = {k: v for k, v in (maze or {}).items() if k in source.params}
+        given.update(overrides or {})
+        return _Compiler(source, registry, given, sensors, problems).compile()
     except RecursionError:  # nodes, or subtrees calling subtrees, ~1000 deep
         raise MazebotError.at(Mark(str(path), 1, 1), "the tree is nested too deeply") from None
 
@@ -189,7 +195,7 @@ class _Compiler:
             values[key] = self._port_value(port, raw, mark, node.path)
         for port in node_type.ports:
             if port.name not in node.ports:
-                if port.required or port.direction == "out":
+                if port.default is REQUIRED:
                     self.problems.add(
                         node.mark, f"{node.type} needs port '{port.name}' ({port.doc})", node.path
                     )

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from mazebot.blackboard import RunBlackboard
 from mazebot.kinematics import Kinematics
+from mazebot.profile import SensorMount
 from mazebot.robot import Robot, checked_reading
 
 
@@ -26,9 +27,16 @@ class Stats:
 class RunContext:
     """The run's robot, in the units behaviours speak."""
 
-    def __init__(self, robot: Robot, kinematics: Kinematics, blackboard: RunBlackboard) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        kinematics: Kinematics,
+        blackboard: RunBlackboard,
+        mounts: Mapping[str, SensorMount] | None = None,
+    ) -> None:
         self.robot = robot
         self.kinematics = kinematics
+        self.mounts = dict(mounts or {})  # where each sensor sits, from the robot profile
         self.blackboard = blackboard
         self.stats = Stats()
         self.readings: dict[str, float] = {}

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from mazebot.ports import REQUIRED, Port
+from mazebot.ports import REQUIRED, KeyRef, Port
 from mazebot.registry import NodeType, Registry
 
 CATEGORY_ORDER = ("action", "condition", "control", "decorator", "subtree")
@@ -20,6 +20,8 @@ def _ordered(registry: Registry) -> list[NodeType]:
 
 
 def _default(port: Port) -> str:
+    if isinstance(port.default, KeyRef):
+        return f"{{{port.default.key}}}"
     if port.direction == "out":
         return "(output)"
     if port.default is REQUIRED:
@@ -35,12 +37,16 @@ def _default(port: Port) -> str:
     )
 
 
+def _json_default(default: Any) -> Any:
+    return f"{{{default.key}}}" if isinstance(default, KeyRef) else default
+
+
 def port_json(port: Port) -> dict[str, Any]:
     return {
         "name": port.name,
         "direction": port.direction,
         "type": port.type_name,
-        "default": None if port.default is REQUIRED else port.default,
+        "default": None if port.default is REQUIRED else _json_default(port.default),
         "required": port.required,
         "unit": port.unit,
         "doc": port.doc,
@@ -104,7 +110,7 @@ _BLACKBOARD = {"type": "object", "minProperties": 1, "maxProperties": 1}  # YAML
 
 def _port_schema(port: Port) -> dict[str, Any]:
     described = {"description": f"{port.doc} [{port.unit}]" if port.unit else port.doc}
-    if port.direction == "out":
+    if port.direction == "out" or port.entry:
         return {**described, "anyOf": [_REFERENCE, _BLACKBOARD]}
     if port.type in (int, float):
         typed: dict[str, Any] = {"type": "integer" if port.type is int else "number"}
@@ -120,7 +126,7 @@ def _body_schema(node_type: NodeType) -> dict[str, Any]:
     """What may follow `Type:` in a tree file."""
     properties: dict[str, Any] = {"name": {"type": "string", "description": "display name"}}
     properties.update({p.name: _port_schema(p) for p in node_type.ports})
-    required = [p.name for p in node_type.ports if p.required or p.direction == "out"]
+    required = [p.name for p in node_type.ports if p.default is REQUIRED]
     body: dict[str, Any] = {"type": "object", "properties": properties, "required": required}
     if node_type.category == "subtree":
         return body  # its other keys remap the subtree's blackboard entries

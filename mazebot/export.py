@@ -19,9 +19,9 @@ from py_trees.behaviour import Behaviour
 
 from mazebot.compiler import CompiledTree
 from mazebot.errors import MazebotError
-from mazebot.ports import REQUIRED, Port
+from mazebot.ports import REQUIRED, KeyRef, Port
 from mazebot.registry import SUBTREE, NodeType
-from mazebot.treefile import KeyRef, Node
+from mazebot.treefile import Node
 
 
 def export(tree: CompiledTree, fmt: str) -> str | bytes:
@@ -168,7 +168,7 @@ def _port_lines(node_type: NodeType, values: dict[str, Any]) -> list[str]:
             continue
         value = values[port.name]
         at_default = port.default is not REQUIRED and value == port.default
-        if at_default and not port.sensor and not isinstance(value, KeyRef):
+        if at_default and not port.sensor:
             continue
         lines.append(f"{port.name}={_xml_value('', port.name, value)[1]}")
     return lines
@@ -241,6 +241,8 @@ _XML_TYPES = {
     "boolean": "bool",
     "string": "std::string",
     "sensor": "std::string",
+    "map": "mazebot::CellMap",
+    "pose": "mazebot::CellPose",
 }
 
 
@@ -302,7 +304,7 @@ def _xml_value(node_type: str, key: str, value: Any) -> tuple[str, str]:
 def _xml_port(entry: ET.Element, port: Port) -> None:
     tag = "output_port" if port.direction == "out" else "input_port"
     attributes = {"name": port.name, "type": _XML_TYPES[port.type_name]}
-    if port.direction == "in" and port.default is not REQUIRED:
+    if port.default is not REQUIRED:
         attributes["default"] = _xml_value("", port.name, port.default)[1]
     element = ET.SubElement(entry, tag, attributes)
     element.text = f"{port.doc} [{port.unit}]" if port.unit else port.doc

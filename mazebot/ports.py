@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,6 +30,13 @@ _QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z
 
 
 @dataclass(frozen=True)
+class KeyRef:
+    """`{name}` in a port: an entry of the blackboard."""
+
+    key: str
+
+
+@dataclass(frozen=True)
 class Port:
     """One input or output of a node type."""
 
@@ -42,6 +50,12 @@ class Port:
     sensor: bool = False  # the value names one of the robot's sensors
     low: float | None = None  # the least value a number may take
     counts_children: bool = False  # an integer that counts the node's children (below)
+    form: Callable[[str], object] | None = None  # checks a string's form: ValueError if wrong
+
+    @property
+    def entry(self) -> bool:
+        """The port holds an object that only the blackboard can carry (a map, a pose)."""
+        return hasattr(self.type, "port_type")
 
     @property
     def required(self) -> bool:
@@ -51,10 +65,18 @@ class Port:
     def type_name(self) -> str:
         if self.sensor:
             return "sensor"
+        if self.entry:
+            return str(self.type.port_type)  # type: ignore[attr-defined]
         return {float: "number", int: "integer", bool: "boolean", str: "string"}[self.type]
 
     def check(self, value: Any) -> Any:
         """The value converted to this port's type and unit; ValueError says what is wrong."""
+        if self.entry:
+            default = f" such as {{{self.default.key}}}" if isinstance(self.default, KeyRef) else ""
+            raise ValueError(
+                f"expected a blackboard entry{default} holding a {self.type_name}, "
+                f"got {short_repr(value)}"
+            )
         if isinstance(value, str) and self.unit and self.type in (float, int):
             value = to_unit(value, self.unit)
         if self.type is bool:
@@ -80,6 +102,8 @@ class Port:
             raise ValueError(f"expected a {self.type_name}, got {short_repr(value)}")
         if self.choices and value not in self.choices:
             raise ValueError(f"expected one of {', '.join(self.choices)}, got {short_repr(value)}")
+        if self.form is not None:
+            self.form(value)
         return value
 
     def check_count(self, value: int, children: int) -> str:
@@ -114,15 +138,25 @@ def In(
     sensor: bool = False,
     low: float | None = None,
     counts_children: bool = False,
+    form: Callable[[str], object] | None = None,
 ) -> Port:
     """Declare an input port. `low` is the least value a number may take; a port that
-    `counts_children` takes 1 to n, or -1 (all) to -n, for a node of n children."""
-    return Port(name, type, default, unit, doc, "in", choices, sensor, low, counts_children)
+    `counts_children` takes 1 to n, or -1 (all) to -n, for a node of n children; `form`
+    checks a string (raising ValueError) when the tree loads."""
+    return Port(name, type, default, unit, doc, "in", choices, sensor, low, counts_children, form)
 
 
-def Out(name: str, type: type, unit: str = "", doc: str = "") -> Port:
-    """Declare an output port: its value in a tree is the blackboard entry it writes."""
-    return Port(name, type, REQUIRED, unit, doc, "out")
+def Out(name: str, type: type, unit: str = "", doc: str = "", default: Any = REQUIRED) -> Port:
+    """Declare an output port: its value in a tree is the blackboard entry it writes
+    (`default`, a KeyRef, where the tree names none)."""
+    return Port(name, type, default, unit, doc, "out")
+
+
+def Entry(name: str, type: type, doc: str, direction: str = "in") -> Port:
+    """A port of an object only the blackboard carries (`type.port_type`: a map, a pose),
+    in the entry named after the port unless the tree names another, as BehaviorTree.CPP's
+    default `{name}` ports."""
+    return Port(name, type, KeyRef(name), "", doc, direction)
 
 
 def to_unit(text: str, unit: str) -> float:

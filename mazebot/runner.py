@@ -16,7 +16,7 @@ import math
 import signal
 import threading
 import traceback
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager, suppress
 from typing import Any
 
@@ -28,6 +28,7 @@ from mazebot.compiler import CompiledTree
 from mazebot.context import RunContext
 from mazebot.kinematics import Kinematics
 from mazebot.outcome import SUCCESSES, Outcome, success_reason
+from mazebot.profile import SensorMount
 from mazebot.robot import Robot, Verdict
 from mazebot.trace import STATUS_LETTERS, TraceWriter
 
@@ -49,6 +50,7 @@ class Runner:
         time_limit_s: float = 300.0,
         trace: TraceWriter | None = None,
         header: dict[str, Any] | None = None,
+        mounts: Mapping[str, SensorMount] | None = None,
     ) -> None:
         if not (math.isfinite(tick_s) and tick_s > 0):
             raise ValueError(f"tick_s must be a finite number greater than 0, got {tick_s!r}")
@@ -61,7 +63,7 @@ class Runner:
         self.trace = trace
         self.header = header or {}
         self.blackboard = RunBlackboard(tree.keys, tree.source.blackboard)
-        self.ctx = RunContext(robot, kinematics, self.blackboard)
+        self.ctx = RunContext(robot, kinematics, self.blackboard, mounts)
         self.nodes = list(tree.root.iterate())
         self._reset()
 

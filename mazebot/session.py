@@ -9,6 +9,7 @@ from mazebot.errors import MazebotError, Problem, RunFault
 from mazebot.fit import check_fit
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze, load_maze
+from mazebot.maze_params import maze_params
 from mazebot.outcome import Outcome
 from mazebot.profile import RobotProfile, load_profile
 from mazebot.provenance import provenance
@@ -84,8 +85,14 @@ def run(
     """
     registry = registry or default_registry()
     profile = resolved_profile(settings)
-    check_maze(settings, profile, warn)
-    tree = compile_tree(settings.tree, settings.overrides, profile.sensor_names, registry)
+    maze = check_maze(settings, profile, warn)
+    tree = compile_tree(
+        settings.tree,
+        settings.overrides,
+        profile.sensor_names,
+        registry,
+        maze_params(maze) if maze else None,
+    )
     factory = registry.backend(settings.backend)
     options = backend_options(settings, profile)
     header = provenance(settings, tree.params)
@@ -101,6 +108,7 @@ def run(
                 time_limit_s=settings.time_limit_s,
                 trace=trace,
                 header=header,
+                mounts=profile.sensors,
             )
             outcome = runner.run()
         finally:

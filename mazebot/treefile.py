@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
+from mazebot.ports import KeyRef
 from mazebot.registry import Registry
 from mazebot.schema import Fields
 from mazebot.source import Map, Seq, load_file, short_repr
@@ -34,13 +35,6 @@ class ParamRef:
 
     name: str
     negate: bool = False
-
-
-@dataclass(frozen=True)
-class KeyRef:
-    """`{name}` in a port: an entry of the blackboard."""
-
-    key: str
 
 
 @dataclass

@@ -1,0 +1,189 @@
+"""Cell motion: drive whole cells and turn to a heading, keeping the pose on the blackboard.
+
+DriveCells measures distance with the wheels, keeps to the middle of the road with the
+side sensors where there are walls (their readings say how far off the middle the robot
+is, and how their distance changes along the road says its heading), and near the end
+trusts the front wall, when there is one, over the wheels. The heading error the walls
+reveal stays in the pose, and TurnTo turns it away.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+from mazebot.behaviours.action import timeout_port
+from mazebot.behaviours.mapping import centred_cm
+from mazebot.behaviours.motion import ByOdometry
+from py_trees.common import Status
+
+from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, CellMap, CellPose, robot_side
+from mazebot.ports import Entry, In
+
+HEADING_GAIN = 3.0  # deg/s of turn for each degree off the road's direction
+OFFSET_GAIN = 6.0  # deg/s of turn for each cm off the road's middle
+MAX_STEER_DEG_S = 45.0
+SLOPE_WINDOW = 10  # ticks of wall readings that estimate the heading
+SLOPE_MIN_CM = 4.0  # the least travel over the window that gives a heading
+SLOPE_BLEND = 0.1  # how much of each new estimate enters the heading belief
+
+
+class DriveCells(ByOdometry):
+    """Drive forward a number of cells along the road's middle, then update the pose."""
+
+    ports = (
+        In("cells", int, 1, doc="how many cells to drive", low=1),
+        In("speed_cm_s", float, 20.0, "cm/s", "cruising speed", low=0.5),
+        In("front", str, "front", doc="sensor looking ahead", sensor=True),
+        In("left", str, "left", doc="sensor looking left", sensor=True),
+        In("right", str, "right", doc="sensor looking right", sensor=True),
+        Entry("map", CellMap, "the map: cell size, and the openings it passes"),
+        Entry("pose", CellPose, "the pose, moved on when the drive ends"),
+        timeout_port(30.0),
+    )
+    cells: int
+    speed_cm_s: float
+    front: str
+    left: str
+    right: str
+    map: CellMap
+    pose: CellPose
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.target, self.cruise = self.cells * self.map.cell_cm, self.speed_cm_s
+        self.heading_ref = -self.pose.offset_deg  # the wheels' heading along the road
+        self.track: deque[tuple[float, float, float]] = deque(maxlen=SLOPE_WINDOW)
+        self.walls_seen: tuple[bool, bool] = (False, False)
+        cell, wall = self.map.cell_cm, self.map.wall_cm
+        self.centred = {s: centred_cm(self.ctx, s, cell, wall) for s in (self.left, self.right)}
+        self.front_stop = centred_cm(self.ctx, self.front, cell, wall)
+
+    def progress(self) -> float:
+        """Along the road: by the wheels, or near the end by the front wall in range."""
+        by_wheels = self.ctx.kinematics.travelled_cm(*self.wheels_moved())
+        left_over = self.target - by_wheels
+        if left_over < self.map.cell_cm * 0.75:
+            ahead = self.ctx.distance(self.front) - self.front_stop
+            if abs(ahead - left_over) < self.map.cell_cm / 2:  # the wall of the last cell
+                return self.target - ahead
+        return by_wheels
+
+    def move(self, speed: float) -> None:
+        self.ctx.drive(speed, self._steer())
+
+    def _steer(self) -> float:
+        """Turn rate toward the road's middle and along it."""
+        travelled = self.ctx.kinematics.travelled_cm(*self.wheels_moved())
+        heading = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
+        offset = self._offset()
+        if offset is not None:
+            self.track.append((travelled, offset, heading))
+            self._learn_heading()
+        else:
+            self.track.clear()
+        turn = -HEADING_GAIN * (heading - self.heading_ref)
+        if offset is not None:
+            turn -= OFFSET_GAIN * offset
+        return max(-MAX_STEER_DEG_S, min(MAX_STEER_DEG_S, turn))
+
+    def _offset(self) -> float | None:
+        """How far left of the road's middle the side walls say the robot is; None without
+        walls. A change of which walls are there starts a new heading estimate."""
+        left, right = self.ctx.distance(self.left), self.ctx.distance(self.right)
+        half = self.map.cell_cm / 4
+        near_left = abs(left - self.centred[self.left]) < half
+        near_right = abs(right - self.centred[self.right]) < half
+        if (near_left, near_right) != self.walls_seen:
+            self.walls_seen = (near_left, near_right)
+            self.track.clear()
+        if near_left and near_right:
+            return ((right - self.centred[self.right]) - (left - self.centred[self.left])) / 2
+        if near_left:
+            return self.centred[self.left] - left
+        if near_right:
+            return right - self.centred[self.right]
+        return None
+
+    def _learn_heading(self) -> None:
+        """Fit the offset's change along the road: its slope is the true heading."""
+        first, last = self.track[0], self.track[-1]
+        if last[0] - first[0] < SLOPE_MIN_CM:
+            return
+        n = len(self.track)
+        mean_s = sum(t[0] for t in self.track) / n
+        mean_e = sum(t[1] for t in self.track) / n
+        spread = sum((t[0] - mean_s) ** 2 for t in self.track)
+        slope = sum((t[0] - mean_s) * (t[1] - mean_e) for t in self.track) / spread
+        mean_heading = sum(t[2] for t in self.track) / n
+        estimate = mean_heading - math.degrees(math.atan(slope))
+        self.heading_ref += SLOPE_BLEND * (estimate - self.heading_ref)
+
+    def terminate(self, new_status: Status) -> None:
+        super().terminate(new_status)
+        if new_status == Status.SUCCESS:
+            heading = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
+            for _ in range(self.cells):
+                self.map.set_wall(self.pose.cell, self.pose.heading, False)
+                self.pose.cell = self.pose.next_cell()
+                self.map.arrive(self.pose)
+            self.pose.offset_deg = heading - self.heading_ref
+
+
+class TurnTo(ByOdometry):
+    """Turn in place to a side (left, right, back, or the `hand` side or the one away from
+    it) or a compass heading, turning away the heading error the walls revealed."""
+
+    ports = (
+        In(
+            "to",
+            str,
+            doc="left, right, back, hand, away, or east, north, west, south",
+            choices=(*SIDE_CHOICES[1:], *DIRECTIONS),
+        ),
+        In(
+            "hand",
+            str,
+            "left",
+            doc="the side `hand` means; `back` turns away from it",
+            choices=("left", "right"),
+        ),
+        In("speed_deg_s", float, 90.0, "deg/s", "cruising turn rate", low=1),
+        Entry("pose", CellPose, "the pose, turned when the turn ends"),
+        timeout_port(20.0),
+    )
+    to: str
+    hand: str
+    speed_deg_s: float
+    pose: CellPose
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.quarters = self._quarters()
+        self.target = 90.0 * self.quarters - self.pose.offset_deg
+        self.cruise = self.speed_deg_s
+
+    def _quarters(self) -> int:
+        if self.to in DIRECTIONS:
+            quarters = (DIRECTIONS.index(self.to) - self.pose.heading) % 4
+            if quarters != 2:
+                return 1 if quarters == 1 else -1 if quarters == 3 else 0
+            return -2 if self.hand == "left" else 2
+        side = robot_side(self.to, self.hand)
+        if side == "back":
+            return -2 if self.hand == "left" else 2
+        return 1 if side == "left" else -1
+
+    def progress(self) -> float:
+        turned = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
+        return turned if self.target > 0 else -turned
+
+    def move(self, speed: float) -> None:
+        self.ctx.drive(0.0, speed)
+
+    def terminate(self, new_status: Status) -> None:
+        super().terminate(new_status)
+        if new_status == Status.SUCCESS and self.quarters:
+            self.pose.turn(self.quarters)
+            self.pose.offset_deg = 0.0
+            self.ctx.stats.turns += 1

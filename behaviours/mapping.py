@@ -1,0 +1,137 @@
+"""Mapping: start a map and a pose on the blackboard, and sense the walls of a cell into it.
+
+A sensor's reading tells a wall from an opening by the cell size: from the middle of a
+cell, the wall on its side is about half a cell away, the next one past an opening a cell
+and a half. Several readings are taken and must agree, so one misread does not put a wall
+into the map.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+
+from mazebot.behaviours.action import Action, timeout_port
+from py_trees.common import Status
+
+from mazebot.cell_map import (
+    DIRECTIONS,
+    CellMap,
+    CellPose,
+    check_goal,
+    parse_cell,
+    parse_goal,
+    parse_size,
+)
+from mazebot.context import RunContext
+from mazebot.errors import MazebotError
+from mazebot.node import Leaf
+from mazebot.ports import Entry, In
+
+AGREE = 2 / 3
+"""The share of readings that must agree on a wall or an opening."""
+
+
+def centred_cm(ctx: RunContext, sensor: str, cell_cm: float, wall_cm: float) -> float:
+    """What a sensor reads of the wall it faces with the robot's axle at a cell's centre and
+    square to the grid: half a cell, less half a wall, less how far out the sensor sits."""
+    mount = ctx.mounts.get(sensor)
+    out = 0.0
+    if mount is not None:
+        angle = math.radians(mount.heading_deg)
+        out = mount.x_cm * math.cos(angle) + mount.y_cm * math.sin(angle)
+    return cell_cm / 2 - wall_cm / 2 - out
+
+
+class StartMap(Leaf):
+    """Start the pose (the start cell and heading) and an empty map of the maze's size, cell
+    and goal, as a contest robot knows them."""
+
+    ports = (
+        In("size", str, "16x16", doc="columns x rows of the maze", form=parse_size),
+        In("cell_cm", float, 18.0, "cm", "cell size, post centre to post centre", low=1),
+        In("wall_cm", float, 1.2, "cm", "wall thickness", low=0),
+        In("start", str, "0,0", doc="start cell COL,ROW from the south-west", form=parse_cell),
+        In("heading", str, "north", doc="start heading", choices=DIRECTIONS),
+        In("goal", str, "centre", doc="exit, centre, or cells 'COL,ROW COL,ROW'", form=check_goal),
+        Entry("map", CellMap, "the map it makes", "out"),
+        Entry("pose", CellPose, "the pose it makes", "out"),
+    )
+    size: str
+    cell_cm: float
+    wall_cm: float
+    start: str
+    heading: str
+    goal: str
+
+    def update(self) -> Status:
+        cols, rows = parse_size(self.size)
+        start = parse_cell(self.start)
+        try:
+            goal = parse_goal(self.goal, (cols, rows))
+        except ValueError as exc:
+            raise MazebotError(f"{self.name}: port 'goal': {exc}") from None
+        if not (start[0] < cols and start[1] < rows):
+            raise MazebotError(f"{self.name}: start cell {self.start} is outside {self.size}")
+        maze_map = CellMap(cols, rows, self.cell_cm, self.wall_cm, goal)
+        pose = CellPose(start, DIRECTIONS.index(self.heading))
+        maze_map.visit(pose.cell)
+        self.write("map", maze_map)
+        self.write("pose", pose)
+        return Status.SUCCESS
+
+
+class SenseWalls(Action):
+    """Read the front, left and right sensors several times and write the walls of the
+    robot's cell into the map (readings must agree; more are taken until they do)."""
+
+    ports = (
+        In("front", str, "front", doc="sensor looking ahead", sensor=True),
+        In("left", str, "left", doc="sensor looking left", sensor=True),
+        In("right", str, "right", doc="sensor looking right", sensor=True),
+        In("samples", int, 6, doc="readings of each sensor (one a tick)", low=1),
+        Entry("map", CellMap, "the map to write into"),
+        Entry("pose", CellPose, "where the robot is"),
+        timeout_port(5.0),
+    )
+    front: str
+    left: str
+    right: str
+    samples: int
+    map: CellMap
+    pose: CellPose
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.sides = {"front": self.front, "left": self.left, "right": self.right}
+        self.readings: dict[str, list[float]] = {side: [] for side in self.sides}
+        self.ctx.stop()
+
+    def step(self) -> Status:
+        for side, sensor in self.sides.items():
+            self.readings[side].append(self.ctx.distance(sensor))
+        if len(self.readings["front"]) < self.samples:
+            return Status.RUNNING
+        verdicts = {side: self._verdict(side) for side in self.sides}
+        if None in verdicts.values() and len(self.readings["front"]) < 3 * self.samples:
+            return Status.RUNNING
+        for side, wall in verdicts.items():
+            if wall is None:  # still split: the median decides
+                wall = statistics.median(self.readings[side]) < self._threshold(side)
+            self.map.set_wall(self.pose.cell, self.pose.direction(side), wall)
+        return Status.SUCCESS
+
+    def _threshold(self, side: str) -> float:
+        """Halfway between the wall of this cell and the next one along the sensor's look."""
+        near = centred_cm(self.ctx, self.sides[side], self.map.cell_cm, self.map.wall_cm)
+        return near + self.map.cell_cm / 2
+
+    def _verdict(self, side: str) -> bool | None:
+        """Wall (True) or opening (False) if enough readings agree, else None."""
+        readings = self.readings[side]
+        walls = sum(r < self._threshold(side) for r in readings)
+        if walls >= AGREE * len(readings):
+            return True
+        if len(readings) - walls >= AGREE * len(readings):
+            return False
+        return None
