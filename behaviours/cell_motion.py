@@ -131,8 +131,10 @@ class DriveCells(ByOdometry):
 
 
 class TurnTo(ByOdometry):
-    """Turn in place to a side (left, right, back, or the `hand` side or the one away from
-    it) or a compass heading, turning away the heading error the walls revealed."""
+    """Turn in place to a side or a compass heading, and square up to the grid.
+
+    A side is left, right, back, or the `hand` side or the one away from it; the heading
+    error the walls revealed while driving is turned away too."""
 
     ports = (
         In(

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from mazebot.cell_map import SIDE_CHOICES, CellMap, CellPose, robot_side
+from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, CellMap, CellPose, robot_side
 from mazebot.node import Leaf
 from mazebot.ports import Entry, In, Port
 
@@ -59,8 +59,10 @@ class AtGoal(MapCondition):
 
 
 class Visited(MapCondition):
-    """Succeed when the cell on a side (or `here`) has been entered at least `times` times;
-    with `same_heading`, entered with the robot's present heading (a repeat of this move)."""
+    """Succeed when the cell on a side (or `here`) has been entered at least `times` times.
+
+    With `same_heading`, only entries with the robot's present heading count: a second one
+    is a repeat of a move already made."""
 
     ports = (
         *side_port("here, front, left, right, back, hand or away", ("here", *SIDE_CHOICES)),
@@ -79,14 +81,21 @@ class Visited(MapCondition):
         cell = (
             pose.cell if self.side == "here" else pose.next_cell(robot_side(self.side, self.hand))
         )
+        where = f"cell {cell[0]},{cell[1]} entered"
         if self.same_heading:
-            return _status(self.map.arrivals.get((cell, pose.heading), 0) >= self.times)
-        return _status(self.map.visits.get(cell, 0) >= self.times)
+            entries = self.map.arrivals.get((cell, pose.heading), 0)
+            where += f" heading {DIRECTIONS[pose.heading]}"
+        else:
+            entries = self.map.visits.get(cell, 0)
+        self.feedback_message = f"{where} {entries} time{'s' if entries != 1 else ''}"
+        return _status(entries >= self.times)
 
 
 class TurnCount(MapCondition):
-    """Succeed when the robot's net quarter turns since the start (left +1, right -1) equal
-    a number: 0 when it faces its start heading having unwound every turn (Pledge)."""
+    """Succeed when the robot's net quarter turns since the start equal a number.
+
+    Left turns count +1, right ones -1: 0 is facing the start heading with every turn
+    unwound (Pledge's test)."""
 
     ports = (In("equals", int, 0, doc="the count to match"), _POSE)
     equals: int

@@ -44,8 +44,9 @@ def centred_cm(ctx: RunContext, sensor: str, cell_cm: float, wall_cm: float) -> 
 
 
 class StartMap(Leaf):
-    """Start the pose (the start cell and heading) and an empty map of the maze's size, cell
-    and goal, as a contest robot knows them."""
+    """Start the pose at the start cell and heading, and an empty map of the maze.
+
+    The map knows the maze's size, cell and goal, as a contest robot is told them."""
 
     ports = (
         In("size", str, "16x16", doc="columns x rows of the maze", form=parse_size),
@@ -82,8 +83,10 @@ class StartMap(Leaf):
 
 
 class SenseWalls(Action):
-    """Read the front, left and right sensors several times and write the walls of the
-    robot's cell into the map (readings must agree; more are taken until they do)."""
+    """Read the front, left and right sensors and write the cell's walls into the map.
+
+    Each sensor is read `samples` times and the readings must agree; more are taken
+    until they do (up to three times as many, then the median decides)."""
 
     ports = (
         In("front", str, "front", doc="sensor looking ahead", sensor=True),

@@ -175,7 +175,7 @@ def test_unknown_node_type_with_did_you_mean(tmp_path: Path) -> None:
     problem = only(path)  # and no "Sequence needs at least one child" on top of it
     assert problem.startswith(at(path, 5, 9, "Main/Sequence[1]")), problem
     assert "unknown node type 'Stpo'" in problem
-    assert "expected one of: DriveDistance, DriveUntil" in problem
+    assert "expected one of: AtGoal, DriveCells, DriveDistance, DriveUntil" in problem
     assert problem.endswith("did you mean 'Stop'?")
 
 
