@@ -185,7 +185,9 @@ class TurnTo(ByOdometry):
 
     def terminate(self, new_status: Status) -> None:
         super().terminate(new_status)
-        if new_status == Status.SUCCESS and self.quarters:
+        if new_status != Status.SUCCESS:
+            return
+        self.pose.offset_deg = 0.0  # squared up, even by a turn of no quarters
+        if self.quarters:
             self.pose.turn(self.quarters)
-            self.pose.offset_deg = 0.0
             self.ctx.stats.turns += 1
