@@ -1,4 +1,5 @@
-"""Speed of the simulator: the real-time factor of the paper run, and mazebot's overhead.
+"""Speed of the simulator: the real-time factor of the paper run and of a 16 x 16 maze run,
+and mazebot's overhead.
 
 Runs the paper's tree on the paper's maze in the simulator (`mazebot run
 trees/hill_climb.yaml`, all of it: files checked, tree compiled, physics, sensors,
@@ -9,6 +10,13 @@ mazebot / bare, each beside its target with PASS or MISS (targets: real-time fac
 mazebot/bare <= 1.3). The real-time factor is one side's wall time alone, so a busy
 machine can MISS it; the ratio is measured side by side and is the steadier number.
 
+Then the same for a cell-by-cell run on a contest-sized maze: `trees/wall_follower.yaml`
+(left hand) with the paper's robot on a generated 16 x 16 perfect maze of 30 cm cells
+(`mazebot maze generate --size 16x16 --goal exit --seed 11 --cell-cm 30`, written to a
+temporary folder), which it escapes in 75 cells; its real-time factor beside the same
+target, >= 300. The bare loop on that maze (the paper's tree shape, so a smaller tree than
+the wall follower's) is its baseline, printed without a target.
+
     python benchmarks/sim_speed.py [--rounds R]
 """
 
@@ -16,44 +24,91 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from bare import bare_run, verdict
 from mazebot.backends.sim.backend import PHYSICS_DT
 
+from mazebot.generate import generate
 from mazebot.maze import load_maze
+from mazebot.maze_writer import render, write_text
+from mazebot.outcome import Outcome
 from mazebot.profile import load_profile
 from mazebot.session import RunSettings, run
 
 ROOT = Path(__file__).resolve().parent.parent
 SETTINGS = RunSettings(tree=str(ROOT / "trees" / "hill_climb.yaml"), backend="sim")
+MAZE_SEED = 11  # the left hand escapes it in 75 cells (about 200 s simulated)
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Medians of the wall time of a run and of the bare loop of as many ticks on its maze,
+    measured interleaved, and the run's outcome."""
+
+    wall_s: float
+    bare_s: float
+    outcome: Outcome
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.outcome.time_s / self.wall_s
+
+
+def side_by_side(settings: RunSettings, rounds: int, maze_path: Path) -> Measured:
+    maze = load_maze(maze_path)
+    profile = load_profile(settings.robot)
+    ours: list[float] = []
+    bare: list[float] = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        outcome = run(settings)
+        ours.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        bare_run(maze, profile, outcome.ticks, settings.tick_s, PHYSICS_DT)
+        bare.append(time.perf_counter() - start)
+    return Measured(statistics.median(ours), statistics.median(bare), outcome)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
     args = parser.parse_args()
-    maze = load_maze(ROOT / "mazes" / "paper.yaml")
-    profile = load_profile(ROOT / "robots" / "ev3_paper.yaml")
-    ours: list[float] = []
-    bare: list[float] = []
-    simulated = 0.0
-    for _ in range(args.rounds):
-        start = time.perf_counter()
-        outcome = run(SETTINGS)
-        ours.append(time.perf_counter() - start)
-        simulated = outcome.time_s
-        start = time.perf_counter()
-        bare_run(maze, profile, outcome.ticks, SETTINGS.tick_s, PHYSICS_DT)
-        bare.append(time.perf_counter() - start)
-    wall, wall_bare = statistics.median(ours), statistics.median(bare)
-    print(f"paper run: {outcome.outcome}, {simulated:.2f} s simulated, {outcome.ticks} ticks")
+    paper = side_by_side(SETTINGS, args.rounds, ROOT / "mazes" / "paper.yaml")
     print(
-        f"mazebot: {1000 * wall:.1f} ms   bare loop: {1000 * wall_bare:.1f} ms   (medians of {args.rounds})"
+        f"paper run: {paper.outcome.outcome}, {paper.outcome.time_s:.2f} s simulated, "
+        f"{paper.outcome.ticks} ticks"
     )
-    print(verdict("real-time factor", simulated / wall, ">= 300"))
-    print(verdict("mazebot/bare    ", wall / wall_bare, "<= 1.3"))
+    print(
+        f"mazebot: {1000 * paper.wall_s:.1f} ms   bare loop: {1000 * paper.bare_s:.1f} ms   "
+        f"(medians of {args.rounds})"
+    )
+    print(verdict("real-time factor", paper.real_time_factor, ">= 300"))
+    print(verdict("mazebot/bare    ", paper.wall_s / paper.bare_s, "<= 1.3"))
+    with tempfile.TemporaryDirectory(prefix="sim-speed-") as folder:
+        maze = Path(folder) / f"exit_16x16_seed{MAZE_SEED}.yaml"
+        text = render(generate(16, 16, goal="exit", seed=MAZE_SEED), maze, "sim_speed", 30.0)
+        write_text(maze, text)
+        settings = RunSettings(
+            tree=str(ROOT / "trees" / "wall_follower.yaml"),
+            maze=str(maze),
+            robot=str(ROOT / "robots" / "ev3_paper.yaml"),
+            overrides={"hand": "left"},
+            time_limit_s=3000.0,
+        )
+        cells = side_by_side(settings, args.rounds, maze)
+    print(
+        f"16x16 maze run (wall_follower.yaml, left hand, 30 cm cells): {cells.outcome.outcome}, "
+        f"{cells.outcome.time_s:.2f} s simulated, {cells.outcome.ticks} ticks"
+    )
+    print(
+        f"mazebot: {1000 * cells.wall_s:.1f} ms   bare loop: {1000 * cells.bare_s:.1f} ms   "
+        f"(medians of {args.rounds}; mazebot/bare {cells.wall_s / cells.bare_s:.2f}, no target)"
+    )
+    print(verdict("16x16 maze real-time factor", cells.real_time_factor, ">= 300"))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
-"""The benchmarks run and judge each target with PASS or MISS; their timings are not tested
-(a busy machine would fail them), only that they print a verdict beside every target."""
+"""The benchmarks run and judge each target with PASS or MISS; their timings and measured
+numbers are not tested (a busy machine would fail them, and the measurements take minutes),
+only that they print a verdict beside every target."""
 
 from __future__ import annotations
 
@@ -24,7 +25,25 @@ ROOT = Path(__file__).resolve().parent.parent
         (
             "sim_speed.py",
             ["--rounds", "1"],
-            {"real-time factor": ">= 300", "mazebot/bare": "<= 1.3"},
+            {
+                "real-time factor": ">= 300",
+                "mazebot/bare": "<= 1.3",
+                "16x16 maze real-time factor": ">= 300",
+            },
+        ),
+        (  # measurements, not timings: a tiny run of each checks that they work
+            "agreement.py",
+            ["--generated", "2", "--no-classic", "--size", "6x6", "--braid-pct", "30"],
+            {"agreement %": ">= 95"},
+        ),
+        (
+            "exit_mazes.py",
+            ["--mazes", "1", "--size", "6x6"],
+            {
+                "escaped % wall_follower.yaml hand=left": ">= 100",
+                "escaped % wall_follower.yaml hand=right": ">= 100",
+                "escaped % pledge.yaml (hand=right)": ">= 100",
+            },
         ),
     ],
 )
