@@ -10,6 +10,7 @@ reveal stays in the pose, and TurnTo turns it away.
 from __future__ import annotations
 
 import math
+import statistics
 from collections import deque
 
 from mazebot.behaviours.action import timeout_port
@@ -26,6 +27,11 @@ MAX_STEER_DEG_S = 45.0
 SLOPE_WINDOW = 10  # ticks of wall readings that estimate the heading
 SLOPE_MIN_CM = 4.0  # the least travel over the window that gives a heading
 SLOPE_BLEND = 0.1  # how much of each new estimate enters the heading belief
+MEDIAN_OF = 5  # ticks of side readings whose median is used: a misread lasts one update
+NEAR_CM = 3.0  # a side reading this close to the middle's distance is the wall's
+STEADY_TICKS = 6  # ... or one farther off (up to a quarter cell) that holds this long
+STEADY_CM = 1.0  # ... within this much
+FRONT_STEADY_CM = 2.0  # the front wall is trusted when its last readings agree this well
 
 
 class DriveCells(ByOdometry):
@@ -55,18 +61,28 @@ class DriveCells(ByOdometry):
         self.heading_ref = -self.pose.offset_deg  # the wheels' heading along the road
         self.track: deque[tuple[float, float, float]] = deque(maxlen=SLOPE_WINDOW)
         self.walls_seen: tuple[bool, bool] = (False, False)
+        self.recent = {s: deque[float](maxlen=MEDIAN_OF) for s in (self.left, self.right)}
+        self.medians = {s: deque[float](maxlen=STEADY_TICKS) for s in (self.left, self.right)}
+        self.stops = deque[float](maxlen=MEDIAN_OF)
         cell, wall = self.map.cell_cm, self.map.wall_cm
         self.centred = {s: centred_cm(self.ctx, s, cell, wall) for s in (self.left, self.right)}
         self.front_stop = centred_cm(self.ctx, self.front, cell, wall)
 
     def progress(self) -> float:
-        """Along the road: by the wheels, or near the end by the front wall in range."""
+        """Along the road: by the wheels, or near the end by the front wall of the last cell,
+        when the front sensor has put that wall at one place for the last few ticks (a
+        misread puts it elsewhere, and is not trusted)."""
         by_wheels = self.ctx.kinematics.travelled_cm(*self.wheels_moved())
-        left_over = self.target - by_wheels
-        if left_over < self.map.cell_cm * 0.75:
-            ahead = self.ctx.distance(self.front) - self.front_stop
-            if abs(ahead - left_over) < self.map.cell_cm / 2:  # the wall of the last cell
-                return self.target - ahead
+        stop_at = by_wheels + self.ctx.distance(self.front) - self.front_stop
+        self.stops.append(stop_at)  # where the wall says to stop, in the wheels' cm
+        near_end = self.target - by_wheels < self.map.cell_cm * 0.75
+        steady = (
+            len(self.stops) == MEDIAN_OF and max(self.stops) - min(self.stops) <= FRONT_STEADY_CM
+        )
+        if near_end and steady:
+            stop_at = statistics.median(self.stops)
+            if abs(stop_at - self.target) < self.map.cell_cm / 2:  # the last cell's wall
+                return by_wheels + self.target - stop_at
         return by_wheels
 
     def move(self, speed: float) -> None:
@@ -90,20 +106,31 @@ class DriveCells(ByOdometry):
     def _offset(self) -> float | None:
         """How far left of the road's middle the side walls say the robot is; None without
         walls. A change of which walls are there starts a new heading estimate."""
-        left, right = self.ctx.distance(self.left), self.ctx.distance(self.right)
-        half = self.map.cell_cm / 4
-        near_left = abs(left - self.centred[self.left]) < half
-        near_right = abs(right - self.centred[self.right]) < half
-        if (near_left, near_right) != self.walls_seen:
-            self.walls_seen = (near_left, near_right)
+        left, right = self._wall_reading(self.left), self._wall_reading(self.right)
+        if (left is not None, right is not None) != self.walls_seen:
+            self.walls_seen = (left is not None, right is not None)
             self.track.clear()
-        if near_left and near_right:
+        if left is not None and right is not None:
             return ((right - self.centred[self.right]) - (left - self.centred[self.left])) / 2
-        if near_left:
+        if left is not None:
             return self.centred[self.left] - left
-        if near_right:
+        if right is not None:
             return right - self.centred[self.right]
         return None
+
+    def _wall_reading(self, sensor: str) -> float | None:
+        """The distance of the side wall, if the sensor gives one to trust: the median of its
+        last readings (one misread is outvoted), near the distance from the road's middle, or
+        farther off but steady (the robot off the middle, not two misreads in a row)."""
+        recent, medians = self.recent[sensor], self.medians[sensor]
+        recent.append(self.ctx.distance(sensor))
+        median = statistics.median(recent)
+        medians.append(median)
+        off = abs(median - self.centred[sensor])
+        if off <= min(NEAR_CM, self.map.cell_cm / 6):
+            return median
+        steady = len(medians) == STEADY_TICKS and max(medians) - min(medians) <= STEADY_CM
+        return median if steady and off < self.map.cell_cm / 4 else None
 
     def _learn_heading(self) -> None:
         """Fit the offset's change along the road: its slope is the true heading."""
