@@ -136,7 +136,8 @@ def trivial_hill_climb() -> Behaviour:
 
 
 class BareSim:
-    """The walls, the body on its control joints, and cones of rays, straight on pymunk."""
+    """The walls, the body on its wheels' joints (as backends/sim/body.py ties them), and
+    cones of rays, straight on pymunk."""
 
     def __init__(
         self, maze: Maze, profile: RobotProfile, dt: float, sense_every: int, rays: int
@@ -158,13 +159,17 @@ class BareSim:
         shape = pymunk.Poly(self.body, outline)
         shape.mass = b.mass_kg
         shape.filter = pymunk.ShapeFilter(categories=2)
-        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self.control.position, self.control.angle = self.body.position, self.body.angle
-        pivot = pymunk.PivotJoint(self.control, self.body, (0, 0), (0, 0))
-        gear = pymunk.GearJoint(self.control, self.body, 0, 1)
-        for joint in (pivot, gear):
-            joint.max_bias, joint.max_force = 0.0, 600.0
-        self.space.add(self.body, shape, self.control, pivot, gear)
+        self.space.add(self.body, shape)
+        self.grounds = [pymunk.Body(body_type=pymunk.Body.KINEMATIC) for _ in (0, 1)]
+        grip = profile.motor_model.tyre_friction * b.mass_kg * 981.0
+        for ground, side in zip(self.grounds, (1, -1), strict=True):  # left, right
+            ground.position, ground.angle = self.body.position, self.body.angle
+            wheel = (0, side * profile.track_width_cm / 2)
+            rolling = pymunk.GrooveJoint(ground, self.body, (0, -1e6), (0, 1e6), wheel)
+            sideways = pymunk.GrooveJoint(ground, self.body, (-1e6, 0), (1e6, 0), wheel)
+            for joint in (rolling, sideways):
+                joint.max_bias, joint.max_force = 0.0, grip / 2
+            self.space.add(ground, rolling, sideways)
         self.kin = Kinematics.of(profile)
         self.mounts = list(profile.sensors.values())
         cone = profile.ultrasonic_model.cone_deg
@@ -193,15 +198,17 @@ class BareSim:
         return self.steps * self.dt
 
     def step(self) -> None:
-        """One physics step: a first-order motor lag, the control body, pymunk, the rays."""
+        """One physics step: a first-order motor lag, the wheels' grounds, pymunk, the rays."""
         k = self.dt / 0.05
         for i in (0, 1):
             self.speed[i] += (self.command[i] - self.speed[i]) * k
             self.wheels[i] += self.speed[i] * self.dt
-        forward = self.kin.distance_cm((self.speed[0] + self.speed[1]) / 2)
         angle = self.body.angle
-        self.control.velocity = (forward * math.cos(angle), forward * math.sin(angle))
-        self.control.angular_velocity = math.radians(self.kin.heading_change_deg(*self.speed))
+        cos, sin = math.cos(angle), math.sin(angle)
+        for ground, speed in zip(self.grounds, self.speed, strict=True):
+            v = self.kin.distance_cm(speed)
+            ground.angle = angle
+            ground.velocity = (v * cos, v * sin)
         self.space.step(self.dt)
         self.steps += 1
         if self.steps % self.sense_every == 0:

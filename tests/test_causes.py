@@ -61,9 +61,10 @@ def tree(body: str) -> str:
     return "trees:\n  Main:\n" + "".join(f"    {line}\n" for line in body.strip().splitlines())
 
 
-def slipping(profile: RobotProfile) -> RobotProfile:
-    """Every in-place turn slips (a 30 % share of it lost)."""
-    return replace(profile, motor_model=replace(profile.motor_model, turn_slip_probability=1.0))
+def slipping(profile: RobotProfile, fraction: float = 0.3) -> RobotProfile:
+    """Every in-place turn slips (a share `fraction` of it lost: 30 % by default)."""
+    model = replace(profile.motor_model, turn_slip_probability=1.0, turn_slip_fraction=fraction)
+    return replace(profile, motor_model=model)
 
 
 def centre(maze: Maze, cell: tuple[int, int]) -> tuple[float, float, float]:
@@ -202,9 +203,9 @@ def test_stopping_short_of_the_goal_is_a_false_exit(make_tree, run_tree, paper_r
 def test_slipped_turns_are_incomplete_turns_at_their_route_turns(
     make_tree, run_tree, paper_robot
 ) -> None:
-    robot = SimRobot(slipping(paper_robot), PAPER)
+    robot = SimRobot(slipping(paper_robot, 0.2), PAPER)
     outcome = run_tree(make_tree(HILL_CLIMB), robot)
-    assert outcome.outcome == "escaped"  # 30 % short, every time: the next wall corrects it
+    assert outcome.outcome == "escaped"  # 20 % short, every time: the next wall corrects it
     assert "cause" not in outcome.details and outcome.details["slipped_turns"] == 6
     faults = outcome.details["faults"]
     assert [f["route_turn"] for f in faults] == [1, 2, 3, 4, 5, 6]
@@ -212,7 +213,7 @@ def test_slipped_turns_are_incomplete_turns_at_their_route_turns(
     first = faults[0]
     assert PAPER.cell_of(first["x_cm"], first["y_cm"]) == PAPER.route()[2]  # the 1st corner
     assert first["target_deg"] == pytest.approx(-90.0, abs=1.0)  # the paper: right first
-    assert first["turned_deg"] == pytest.approx(63.0, abs=1.0)  # 30 % of it lost
+    assert first["turned_deg"] == pytest.approx(72.0, abs=1.0)  # 20 % of it lost
     assert first["what"] == f"turned {first['turned_deg']:.0f}° of 90° (slipped)"
     assert fault_detail(first) == f"turned {first['turned_deg']:.0f}° of 90°, slipped"
     assert [f["t"] for f in faults] == sorted(f["t"] for f in faults)
@@ -503,12 +504,12 @@ def test_a_success_fails_at_no_turn_whatever_turn_its_verdict_gives(
         (
             1,
             "failed at 1st turn: incomplete turn (turned 22° of 90°, slipped), "
-            "then collision (blocked by a wall for 1.0 s) at 10.75 s",
+            "then collision (blocked by a wall for 1.0 s) at 68.30 s",
         ),
         (
             5,
-            "failed at 2nd turn: sensor misread (front read 7.7 cm, truly 44.1 cm, DriveUntil), "
-            "then collision (blocked by a wall for 1.0 s) at 33.20 s",
+            "failed at 2nd turn: sensor misread (front read 7.7 cm, truly 44 cm, DriveUntil), "
+            "then collision (blocked by a wall for 1.0 s) at 63.25 s",
         ),
     ],
 )

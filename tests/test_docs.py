@@ -358,9 +358,33 @@ def cause_trials(result: Result, cause: str, turn: int) -> list[int]:
     return list(group["trials"])
 
 
+def listed(numbers: list[int], last: str = " and ") -> str:
+    """'6, 15 and 22' as the pages write a list of trials ('6, 15, 22' with last=', ')."""
+    words = [str(n) for n in numbers]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + last + words[-1]
+
+
 def counterparts(misread: list[int], slipped: list[int]) -> tuple[str, ...]:
     """The trials of the paper's two failures, and the seeds of the second's."""
-    return tuple(str(n) for n in (*misread, *slipped, *(t - 1 for t in slipped)))
+    return listed(misread), listed(slipped), listed([t - 1 for t in slipped], ", ")
+
+
+def times(result: Result) -> list[str]:
+    """The distinct times of a trials --json, shortest first, to 0.01 s."""
+    return sorted({f2(t["time_s"]) for t in trials(result)}, key=float)
+
+
+def count_at(result: Result, time: str) -> str:
+    """How many trials of a trials --json took `time` (to 0.01 s)."""
+    return str(sum(f2(t["time_s"]) == time for t in trials(result)))
+
+
+def slipped_trials(result: Result) -> int:
+    return sum(t["slipped_turns"] > 0 for t in trials(result))
+
+
+def failures(result: Result) -> str:
+    return str(len(trials(result)) - len(escapes(result)))
 
 
 def summary_lines(result: Result) -> tuple[str, ...]:
@@ -417,11 +441,18 @@ BACKTRACK_20 = (
     " -n 20"
 )
 BUMPER_FAILURE = "failed at 2nd turn: drift into a wall, then collision"
+DEAD_END_FAILURE = "failed at 1st turn: incomplete turn (turned 12° of 90°, blocked)"
 ABLATIONS = ("ultrasonic.misread_probability=0", "motor.turn_slip_probability=0")
 """--model: slips only, misreads only."""
+SLIPS_ONLY = f"{PAPER_100} --model {ABLATIONS[0]}"
 MAIN_RUN = "mazebot run trees/hill_climb.yaml --json"
 MAIN_TRACE = "mazebot run trees/hill_climb.yaml --trace run.jsonl --json"
 BUMPER_TRACE = "mazebot run trees/hill_climb.yaml --robot bumper.yaml --trace run.jsonl --json"
+DEAD_END_TRACE = (
+    "mazebot run trees/hill_climb.yaml --maze mazes/dead_end.yaml --trace run.jsonl --json"
+)
+SWEEP_CM = 9.6  # the paper robot's corners from the axle midpoint, turning in place
+WALL_FACE_CM = 0.75  # half the paper maze's wall thickness
 
 
 def outcome_of(*fields: str) -> Callable[[Result], tuple[str, ...]]:
@@ -491,6 +522,20 @@ QUOTES = [
     ),
     Quote(
         "docs/simulator.md",
+        "mazebot run trees/hill_climb.yaml --trace run.jsonl",
+        r"reaches the 3rd turn ([\d.]+) degrees askew .{0,160}?at the 6th turn its corner passes "
+        r"the wall with ([\d.]+) cm to spare \(the turn's start, y in the trace, minus ([\d.]+) "
+        r"cm, minus the wall's face at ([\d.]+) cm\)",
+        lambda r: (
+            f1(abs(90 - turn_starts(r.trace)[2]["pose"][2])),
+            f1(turn_starts(r.trace)[5]["pose"][1] - SWEEP_CM - 180 - WALL_FACE_CM),
+            f1(SWEEP_CM),
+            f"{180 + WALL_FACE_CM:.2f}",
+        ),
+        runs=(MAIN_TRACE,),
+    ),
+    Quote(
+        "docs/simulator.md",
         "mazebot run trees/hill_climb.yaml --robot bumper.yaml --trace run.jsonl",
         r"the axle turns ([\d.]+) cm short \(nominally .{0,80}?at the 2nd turn, ([\d.]+) cm off "
         r"the road's centre line",
@@ -500,16 +545,17 @@ QUOTES = [
     Quote(
         "docs/simulator.md",
         "mazebot trials trees/hill_climb.yaml --robot bumper.yaml -n 10",
-        r'has (\d+) of (\d+) seeds "(failed at 2nd turn: drift into a wall, then collision)" at '
-        r"([\d.]+) to ([\d.]+) s \(seed 1: at the (\w+) turn, ([\d.]+) s\)",
+        r'has (\d+) of (\d+) seeds "(failed at 2nd turn: drift into a wall, then collision)", '
+        r"all but seed 1 at ([\d.]+) to ([\d.]+) s\. Seed 1 gets there later, at ([\d.]+) s "
+        r"after (\d+) turns",
         lambda r: (
             str(sum(t["reason"].startswith(BUMPER_FAILURE) for t in trials(r))),
             str(len(trials(r))),
             BUMPER_FAILURE,
             f2(min(t["time_s"] for t in trials(r) if t["seed"] != 1)),
             f2(max(t["time_s"] for t in trials(r) if t["seed"] != 1)),
-            ordinal(next(t["failed_at_turn"] for t in trials(r) if t["seed"] == 1)),
             f2(next(t["time_s"] for t in trials(r) if t["seed"] == 1)),
+            str(next(t["turns"] for t in trials(r) if t["seed"] == 1)),
         ),
         runs=("mazebot trials trees/hill_climb.yaml --robot bumper.yaml -n 10 --json",),
     ),
@@ -552,14 +598,39 @@ QUOTES = [
     Quote(
         "docs/simulator.md",
         DEFAULT_20,
-        r"has (\d+) of (\d+) seeds escape in ([\d.]+) s with (\d+) turns",
+        r"has (\d+) of (\d+) seeds escape with (\d+) turns, in ([\d.]+) or ([\d.]+) s\. .{0,160}?"
+        r"in (\d+) of the (\d+) seeds the corner meets the wall there",
         lambda r: (
             str(len(escapes(r))),
             str(len(trials(r))),
-            str(only(f2(t["time_s"]) for t in trials(r))),
             str(only(t["turns"] for t in trials(r))),
+            *times(r),
+            count_at(r, times(r)[-1]),
+            str(len(trials(r))),
         ),
         runs=(DEFAULT_20 + " --json",),
+    ),
+    Quote(
+        "docs/simulator.md",
+        "mazebot run trees/hill_climb.yaml --seed 6",
+        r'`mazebot run trees/hill_climb.yaml --seed 6` has the fault "([^"]+)" in its details\), '
+        r"the robot drives on askew .{0,120}?, ([\d.]+) s later",
+        lambda r, main_run: (
+            *(f["what"] for f in r.json["details"]["faults"]),
+            f"{r.json['time_s'] - main_run.json['time_s']:.1f}",
+        ),
+        runs=("mazebot run trees/hill_climb.yaml --seed 6 --json", MAIN_RUN),
+    ),
+    Quote(
+        "docs/simulator.md",
+        "--model motor.turn_slip_fraction=0.3",
+        r"With the slips alone, (\d+) of the 100 seeds slip a turn; .{0,200}?fails (\d+) trials, with "
+        r"`turn_slip_fraction=0.6` (\d+), and with the preset's 0.75, (\d+) \(below\)",
+        lambda *rs: (str(slipped_trials(rs[-1])), *(failures(r) for r in rs)),
+        runs=(
+            *(f"{SLIPS_ONLY} --model motor.turn_slip_fraction={f} --json" for f in (0.3, 0.6)),
+            f"{SLIPS_ONLY} --json",  # the preset's fraction, as results.md runs it
+        ),
     ),
     Quote(
         "docs/simulator.md",
@@ -646,16 +717,26 @@ QUOTES = [
     Quote(
         "docs/results.md",
         "mazebot run trees/hill_climb.yaml --preset paper --seed",
-        r"Trial 3, .{0,120}?escaped after (\d+) turns in ([\d.]+) s\.",
+        r"it had pivoted against and driven along, at ([\d.]+) s\. Trial 3, .{0,160}?and after "
+        r"(\d+) turns was blocked",
+        lambda *rs: (f1(rs[0].json["time_s"]), str(rs[1].json["turns"])),
+        runs=tuple(
+            f"mazebot run trees/hill_climb.yaml --preset paper --seed {s} --json" for s in (1, 2)
+        ),
+    ),
+    Quote(
+        "docs/results.md",
+        "mazebot run trees/hill_climb.yaml --preset paper --seed",
+        r"Trial 9, .{0,200}?escaped after (\d+) turns in ([\d.]+) s\.",
         lambda r: (str(r.json["turns"]), f1(r.json["time_s"])),
-        runs=("mazebot run trees/hill_climb.yaml --preset paper --seed 2 --json",),
+        runs=("mazebot run trees/hill_climb.yaml --preset paper --seed 8 --json",),
     ),
     Quote(
         "docs/results.md",
         PAPER_100,
-        r'its trial 1, "failed at 2nd turn \(sensor misread\)", are trials (\d+), (\d+), (\d+) and '
-        r'(\d+) here; its trial 2, "failed at 4th turn \(incomplete turn\)", are trials (\d+), '
-        r"(\d+), (\d+) and (\d+) \(seeds (\d+), (\d+), (\d+), (\d+):",
+        r'its trial 1, "failed at 2nd turn \(sensor misread\)", are trials ([\d, and]+?) here; '
+        r'its trial 2, "failed at 4th turn \(incomplete turn\)", are trials ([\d, and]+?) '
+        r"\(seeds ([\d, ]+):",
         lambda r: counterparts(
             cause_trials(r, "sensor misread", 2), cause_trials(r, "incomplete turn", 4)
         ),
@@ -751,8 +832,8 @@ QUOTES = [
     Quote(
         "docs/results.md",
         DEFAULT_20,
-        r"\(([\d.]+) s in every seed\.\)",
-        lambda r: (str(only(f2(t["time_s"]) for t in trials(r))),),
+        r"\(([\d.]+) s in (\d+) seeds, ([\d.]+) s in (\d+), whose 6th turn is blocked",
+        lambda r: tuple(x for time in times(r) for x in (time, count_at(r, time))),
         runs=(DEFAULT_20 + " --json",),
     ),
     Quote(
@@ -765,18 +846,26 @@ QUOTES = [
     Quote(
         "docs/results.md",
         DEAD_END_20,
-        r'all (\d+) "(failed at 1st turn: drift into a wall)" at ([\d.]+) s',
+        r'all (\d+) "(failed at 1st turn: incomplete turn \(turned 12° of 90°, blocked\))" at '
+        r"([\d.]+) or ([\d.]+) s",
         lambda r: (
-            str(
-                sum(
-                    t["reason"].startswith("failed at 1st turn: drift into a wall")
-                    for t in trials(r)
-                )
-            ),
-            "failed at 1st turn: drift into a wall",
-            str(only(f2(t["time_s"]) for t in trials(r))),
+            str(sum(t["reason"].startswith(DEAD_END_FAILURE) for t in trials(r))),
+            DEAD_END_FAILURE,
+            *times(r),
         ),
         runs=(DEAD_END_20 + " --json",),
+    ),
+    Quote(
+        "docs/results.md",
+        "mazebot run trees/hill_climb.yaml --maze mazes/dead_end.yaml --trace run.jsonl",
+        r"turns there ([\d.]+) cm west of the centre line and ([\d.]+) degrees askew, its side "
+        r"([\d.]+) cm from the west wall",
+        lambda r: (
+            f1(15 - turn_starts(r.trace)[2]["pose"][0]),
+            f1(abs(abs(turn_starts(r.trace)[2]["pose"][2]) - 90)),
+            f1(turn_starts(r.trace)[2]["pose"][0] - 6 - WALL_FACE_CM),
+        ),
+        runs=(DEAD_END_TRACE,),
     ),
     *(
         Quote(
@@ -868,6 +957,25 @@ def test_the_merged_wall_count_of_the_contest_maze() -> None:
     assert found, "docs/mazes.md no longer quotes the contest maze's wall counts"
     maze = load_maze(ROOT / found[1])
     assert (found[2], found[3]) == (str(maze.unit_wall_count), str(len(maze.walls)))
+
+
+def test_the_default_runs_time_against_walls() -> None:
+    """docs/simulator.md quotes the referee's contact_s, which no command prints."""
+    from mazebot.backends.sim import SimRobot
+
+    from mazebot.kinematics import Kinematics
+    from mazebot.maze import load_maze
+    from mazebot.runner import Runner
+
+    page = _collapse((ROOT / "docs" / "simulator.md").read_text(encoding="utf-8"))
+    found = re.search(r"the default run touches walls for ([\d.]+) s in 37 s", page)
+    assert found, "docs/simulator.md no longer quotes the default run's contact_s"
+    profile = load_profile(ROOT / "robots" / "ev3_paper.yaml")
+    robot = SimRobot(profile, load_maze(ROOT / "mazes" / "paper.yaml"))
+    tree = compile_tree(ROOT / "trees" / "hill_climb.yaml", sensors=SENSORS)
+    outcome = Runner(tree, robot, Kinematics.of(profile)).run()
+    assert outcome.reason == "escaped after 6 turns at 37.35 s"  # the run the page describes
+    assert found[1] == f2(robot.referee.contact_s)
 
 
 def test_a_bad_scenario_is_rejected_by_run_as_by_validate(scratch: Path) -> None:

@@ -1,9 +1,12 @@
-"""The robot's body in the pymunk space, driven the way pymunk's tank example drives a tank.
+"""The robot's body in the pymunk space, driven through the grip of its two tyres.
 
-A kinematic control body moves as the wheels say; a pivot joint (at the axle midpoint)
-and a gear joint tie the robot to it with bounded forces that stand in for the grip of the
-tyres. The robot body itself is only pushed by those joints and by the walls, so it
-cannot pass through a wall: its velocity is never set directly.
+Each wheel has a kinematic "ground" body that moves, without turning, at the velocity the
+wheel's speed asks for, along the robot's heading. At each wheel two groove joints tie the
+robot to its ground with bounded forces: rolling (along the heading) and sideways grip
+(across it), each limited to the wheel's share of mu times the weight. The limits are
+separate, so a wheel that spins against a wall still grips sideways: the robot pivots or
+stalls instead of crabbing. Its velocity is never set directly, so it cannot pass through
+a wall.
 """
 
 from __future__ import annotations
@@ -37,14 +40,16 @@ def _setter(prop: Any) -> Callable[[pymunk.Body, Any], None]:
 
     pymunk routes every attribute assignment on a Body through a Python `__setattr__` (a
     typing helper) before the property; calling the setter itself does the same and skips
-    that detour, which counts when it happens twice in every physics step.
+    that detour, which counts when it happens in every physics step.
     """
     assert isinstance(prop, property) and prop.fset is not None
     return prop.fset
 
 
 _set_velocity = _setter(pymunk.Body.velocity)
-_set_angular_velocity = _setter(pymunk.Body.angular_velocity)
+_set_angle = _setter(pymunk.Body.angle)
+_get_angle: Callable[[pymunk.Body], float] = pymunk.Body.angle.fget  # type: ignore[attr-defined]
+ANGLE_EPS = 1e-9  # rad: a heading change below it keeps the grounds' axes (1e-7 deg)
 
 
 def check_physics(profile: RobotProfile) -> None:
@@ -72,6 +77,39 @@ def check_physics(profile: RobotProfile) -> None:
         raise MazebotError(problems)
 
 
+def _ground(x: float, y: float, angle: float) -> pymunk.Body:
+    """A kinematic body that a wheel rolls on: it never turns, its angle is set."""
+    body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    body.position = (x, y)
+    body.angle = angle
+    return body
+
+
+def _tyres(
+    grounds: tuple[pymunk.Body, pymunk.Body], robot: pymunk.Body, grip: float, track_cm: float
+) -> list[pymunk.Constraint]:
+    """Each wheel's contact with its ground, at the wheel: rolling and sideways grip.
+
+    A groove joint constrains the velocity across its groove: one along the ground's y
+    (across the heading) matches the wheel's speed along the heading, one along its x
+    stops the wheel sliding sideways. Each is bounded by the wheel's share of the grip,
+    on its own (a friction box, not a circle). The grounds never turn, so their velocity
+    fields are uniform: where a ground sits does not matter, only its angle.
+    """
+    far = 1e6  # cm: grooves longer than any run, so no anchor reaches their ends
+    share = grip / 2.0  # the weight is on the two wheels, half each
+    joints: list[pymunk.Constraint] = []
+    for ground, side in zip(grounds, (1.0, -1.0), strict=True):  # left, right
+        wheel = (0.0, side * track_cm / 2.0)
+        rolling = pymunk.GrooveJoint(ground, robot, (0.0, -far), (0.0, far), wheel)
+        sideways = pymunk.GrooveJoint(ground, robot, (-far, 0.0), (far, 0.0), wheel)
+        for joint in (rolling, sideways):
+            joint.max_force = share
+            joint.max_bias = 0.0  # match velocities only, never pull positions
+            joints.append(joint)
+    return joints
+
+
 class RobotBody:
     """The footprint box, its mass, and the joints that drive it."""
 
@@ -91,27 +129,33 @@ class RobotBody:
         self.shape.friction = ROBOT_FRICTION
         self.shape.elasticity = 0.0
         self.shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
-        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self.control.position = (x, y)
-        self.control.angle = self.body.angle
         grip = profile.motor_model.tyre_friction * b.mass_kg * G_CM_S2  # kg cm/s^2
-        pivot = pymunk.PivotJoint(self.control, self.body, (0.0, 0.0), (0.0, 0.0))
-        pivot.max_bias = 0.0  # match velocities only: no pull towards the control body
-        pivot.max_force = grip
-        gear = pymunk.GearJoint(self.control, self.body, 0.0, 1.0)
-        gear.max_bias = 0.0
-        gear.max_force = grip * profile.track_width_cm / 2.0  # a torque: grip at the wheels
-        space.add(self.body, self.shape, self.control, pivot, gear)
-        kinematics = Kinematics.of(profile)  # the same conversions the behaviours use
-        self._cm_per_deg = kinematics.cm_per_wheel_deg
-        self._rad_per_spin_deg = 2.0 * self._cm_per_deg / kinematics.track_width_cm
+        angle = self.body.angle
+        self.grounds = (_ground(x, y, angle), _ground(x, y, angle))  # left, right
+        space.add(self.body, self.shape, *self.grounds)
+        space.add(*_tyres(self.grounds, self.body, grip, profile.track_width_cm))
+        self._cm_per_deg = Kinematics.of(profile).cm_per_wheel_deg  # as the behaviours use
+        self._driven = (math.nan, math.nan, math.nan)  # forward, spin, angle last applied
 
     def drive(self, forward_deg_s: float, spin_deg_s: float) -> None:
-        """Move the control body for wheel speeds: forward, and half right minus left."""
-        speed = forward_deg_s * self._cm_per_deg
-        angle = self.body.angle
-        _set_velocity(self.control, (speed * math.cos(angle), speed * math.sin(angle)))
-        _set_angular_velocity(self.control, spin_deg_s * self._rad_per_spin_deg)
+        """Move the wheels' grounds for wheel speeds: forward, and half right minus left.
+
+        Skipped when nothing changed since the last step (the usual case on a straight).
+        """
+        angle = _get_angle(self.body)
+        forward, spin, last = self._driven
+        if forward == forward_deg_s and spin == spin_deg_s and abs(angle - last) < ANGLE_EPS:
+            return
+        self._driven = (forward_deg_s, spin_deg_s, angle)
+        k = self._cm_per_deg
+        cos, sin = math.cos(angle), math.sin(angle)
+        left, right = self.grounds
+        speed = (forward_deg_s - spin_deg_s) * k
+        _set_angle(left, angle)
+        _set_velocity(left, (speed * cos, speed * sin))
+        speed = (forward_deg_s + spin_deg_s) * k
+        _set_angle(right, angle)
+        _set_velocity(right, (speed * cos, speed * sin))
 
     def pose(self) -> tuple[float, float, float]:
         """Axle midpoint (cm) and heading (deg CCW from east, in [-180, 180))."""
