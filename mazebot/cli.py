@@ -230,7 +230,8 @@ def _add_run_command(command: ParserFactory) -> None:
     run.add_argument(
         "--plot",
         metavar="FILE",
-        help="draw the run (maze, path, rays, turns) to FILE, .png, .svg, .pdf ... (default: none)",
+        help="draw the run (maze, path, rays, turns, the robot's map) to FILE, "
+        ".png, .svg, .pdf ... (default: none)",
     )
     run.add_argument("--gif", metavar="FILE", help="animate the run to FILE (default: none)")
     run.add_argument(

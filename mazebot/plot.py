@@ -1,6 +1,8 @@
 """Plots of a run from its trace: the maze, the path coloured by time, the sensor rays at
 each decision, the turns numbered, the faults (incomplete turns, sensor misreads) where they
-happened, the start and final footprints, the outcome and its cause in the title.
+happened, the start and final footprints, the outcome and its cause in the title; for a
+cell-by-cell robot, its final map over the maze: the walls it saw, the cells it entered, and
+where it believed it was.
 
 The geometry helpers here (walls, footprints, sensor rays, decision points) also serve
 `mazebot.animate`. Matplotlib runs on its Agg canvas only: no pyplot, no global state.
@@ -15,13 +17,14 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from mazebot.cell_map import STEPS
 from mazebot.errors import MazebotError, Problem
 from mazebot.maze import Maze, Wall, load_maze
 from mazebot.outcome import SUCCESSES, count_turns, turn_phrase
 from mazebot.profile import Body, RobotProfile, load_profile
 from mazebot.robot import NOTHING_IN_RANGE_CM
 from mazebot.shipped import DEFAULT_MAZE, DEFAULT_ROBOT, find
-from mazebot.trace import read_trace
+from mazebot.trace import load_trace
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist
@@ -48,6 +51,12 @@ FAULT_STYLES = {"incomplete turn": ("X", "#e6550d"), "sensor misread": ("D", "#6
 """The marker and colour of each kind of fault; a kind not listed is drawn as OTHER_FAULT."""
 OTHER_FAULT = ("o", "#7f7f7f")
 LISTED_TURNS = 3
+MAP_WALL_COLOUR = "#00b4d8"
+"""The walls of the robot's map, drawn over the true walls (WALL_COLOUR) in a contrast."""
+MAP_VISIT_COLOUR = "#4a90d9"
+MAP_VISIT_ALPHA = 0.12
+"""The cells the robot entered are shaded this lightly."""
+MAP_POSE_COLOUR = "#c51b8a"
 """A turn label lists up to this many numbers ("3, 5, 9"); more are "3-114"."""
 
 
@@ -60,6 +69,8 @@ class Run:
     outcome: dict[str, Any] | None
     maze: Maze | None
     profile: RobotProfile
+    map: dict[str, Any] | None = None
+    """The robot's final map (a trace's map record, mazebot.trace_maps), if it kept one."""
 
     @cached_property
     def poses(self) -> list[PoseTuple]:
@@ -103,7 +114,8 @@ def load_run(
     trace_path: str | Path, maze: Maze | None = None, profile: RobotProfile | None = None
 ) -> Run:
     """Read a trace; the maze and robot profile come from its header unless given."""
-    header, ticks, outcome = read_trace(trace_path)
+    trace = load_trace(trace_path)
+    header, ticks, outcome = trace.header, trace.ticks, trace.outcome
     if not isinstance(header, dict) or not isinstance(outcome, dict | None):
         raise MazebotError(
             f"{trace_path}: not a mazebot trace (its header or outcome is no object)"
@@ -126,7 +138,7 @@ def load_run(
     if profile is None:
         robot_file = header.get("robot") or DEFAULT_ROBOT
         profile = _from_header(trace_path, "robot", robot_file, load_profile, "robots")
-    return Run(header, ticks, outcome, maze, profile)
+    return Run(header, ticks, outcome, maze, profile, trace.final_map())
 
 
 def _from_header(trace_path: str | Path, what: str, name: Any, load: Any, kind: str) -> Any:
@@ -314,6 +326,7 @@ def figure(run: Run) -> Figure:
     ax.grid(True, color="#dddddd", lw=0.5)
     ax.set_axisbelow(True)
     handles = _draw_maze(ax, run.maze) if run.maze else []
+    handles += _draw_map(ax, run.map) if run.map else []
     fig.colorbar(_draw_path(ax, run), ax=ax, label="time (s)", shrink=0.6)
     handles += _draw_rays(ax, run)
     _draw_turns(ax, run)
@@ -341,6 +354,66 @@ def _draw_maze(ax: Axes, maze: Maze) -> list[Artist]:
     )
     label = "goal" if maze.goal_cells else "exit"
     return [Rectangle((0, 0), 1, 1, color=GOAL_COLOUR, alpha=0.35, label=label)]
+
+
+def map_wall_segments(record: dict[str, Any]) -> list[list[Point]]:
+    """The walls of a map record as segments in cm: [col, row, 0] the east side of a
+    cell, [col, row, 1] its north side."""
+    size = float(record["cell_cm"])
+    segments = []
+    for col, row, side in record["walls"]:
+        x, y = (col + 1) * size, (row + 1) * size
+        segments.append([(x, y - size), (x, y)] if side == 0 else [(x - size, y), (x, y)])
+    return segments
+
+
+def _draw_map(ax: Axes, record: dict[str, Any]) -> list[Artist]:
+    """The robot's map: the cells it entered shaded, the walls it saw over the true ones,
+    and an arrow in the cell where it believed it was, along its believed heading."""
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Rectangle
+
+    size = float(record["cell_cm"])
+    cells = [_square(col, row, size) for col, row, _ in record["visits"]]
+    visits = PolyCollection(cells, facecolors=MAP_VISIT_COLOUR, alpha=MAP_VISIT_ALPHA, lw=0)
+    visits.set_zorder(1)
+    ax.add_collection(visits)
+    seen = LineCollection(
+        map_wall_segments(record), colors=MAP_WALL_COLOUR, linewidths=1.6, zorder=2.5
+    )
+    ax.add_collection(seen)
+    handles: list[Artist] = [
+        Rectangle((0, 0), 1, 1, color=MAP_VISIT_COLOUR, alpha=0.3, label="cells entered"),
+        Line2D([], [], color=MAP_WALL_COLOUR, lw=1.6, label="walls seen"),
+    ]
+    if "pose" in record:
+        handles.append(_draw_believed_pose(ax, record["pose"], size))
+    return handles
+
+
+def _square(col: int, row: int, size: float) -> list[Point]:
+    """The corners of a cell, in cm."""
+    x, y = col * size, row * size
+    return [(x, y), (x + size, y), (x + size, y + size), (x, y + size)]
+
+
+def _draw_believed_pose(ax: Axes, pose: Sequence[int], size: float) -> Artist:
+    """An arrow across the cell the robot believed it was in, along its believed heading;
+    the legend's handle for it."""
+    from matplotlib.lines import Line2D
+
+    col, row, heading = pose[:3]
+    dx, dy = STEPS[heading]
+    x, y, reach = (col + 0.5) * size, (row + 0.5) * size, size * 0.3
+    ax.annotate(
+        "",
+        xy=(x + dx * reach, y + dy * reach),
+        xytext=(x - dx * reach, y - dy * reach),
+        arrowprops={"arrowstyle": "-|>", "color": MAP_POSE_COLOUR, "lw": 1.6},
+        zorder=5.5,
+    )
+    return Line2D([], [], color=MAP_POSE_COLOUR, lw=1.6, marker=">", label="believed pose")
 
 
 def _draw_path(ax: Axes, run: Run) -> LineCollection:

@@ -31,6 +31,7 @@ from mazebot.outcome import SUCCESSES, Outcome, success_reason
 from mazebot.profile import SensorMount
 from mazebot.robot import Robot, Verdict
 from mazebot.trace import STATUS_LETTERS, TraceWriter
+from mazebot.trace_maps import MapWriter
 
 GRACE_S = 1.0
 """How long after Ctrl-C or SIGTERM (beyond one tick) the tick loop has to notice it before
@@ -64,6 +65,7 @@ class Runner:
         self.header = header or {}
         self.blackboard = RunBlackboard(tree.keys, tree.source.blackboard)
         self.ctx = RunContext(robot, kinematics, self.blackboard, mounts)
+        self.maps = MapWriter(self.blackboard, trace) if trace else None
         self.nodes = list(tree.root.iterate())
         self._reset()
 
@@ -213,9 +215,22 @@ class Runner:
                 self.tree.root.stop(Status.INVALID)
         finally:
             self._disarm()
-            self.blackboard.close()
-            if self.trace:
-                self._write_stop(stopped)
+            try:
+                self._write_final_maps()
+            finally:  # a second Ctrl-C in it: the entries go, the stop is written all the same
+                self.blackboard.close()
+                if self.trace:
+                    self._write_stop(stopped)
+
+    def _write_final_maps(self) -> None:
+        """The robot's maps as the run left them, before the stop line."""
+        if self.maps is None:
+            return
+        t = None
+        with suppress(Exception):  # a lost link has no clock to read
+            t = self.robot.now()
+        with suppress(Exception):  # nor may a map that cannot be written hide the run's end
+            self.maps.write_final(t)
 
     def _write_stop(self, failed: Exception | None) -> None:
         """The runner's last stop, after the last tick: a trace shows the motors stopped."""
@@ -257,6 +272,8 @@ class Runner:
         if tip is not None:
             record["active"] = tip.name
         self.trace.write(record)
+        if self.maps:
+            self.maps.write_changed(record["t"])
 
     @contextmanager
     def _signals(self) -> Iterator[None]:

@@ -5,7 +5,9 @@ readings, wheel commands, tacho counts, the true pose where the backend knows it
 node's status (one letter a node, in the header's order), then the runner's final stop
 (`{"stop": {...}}`: the time, the command [0, 0] and where the wheels were, so the trace
 shows the motors stopped; or what went wrong when stopping them failed), and last the
-outcome. A run cut short by an error has no outcome line.
+outcome. A run cut short by an error has no outcome line. Where the run's blackboard holds
+a robot's map (a CellMap), a map record (`{"map": {...}}`, mazebot.trace_maps) follows each
+tick that changed it, and one more comes before the stop if the end changed it (the pose).
 
 A trace that cannot be written (a full disk, `--trace /dev/full`) does not end the run:
 the writer stops writing and keeps the error in `TraceWriter.error` for the caller. Only a
@@ -28,15 +30,20 @@ from mazebot.source import _not_regular
 from mazebot.trace_check import problem
 
 STATUS_LETTERS = {"SUCCESS": "S", "FAILURE": "F", "RUNNING": "R", "INVALID": "-"}
+KINDS = ("header", "map", "stop", "outcome")
+"""The records that are not ticks, by their one key."""
+MAP_ENTRY = "map"
+"""The blackboard entry whose map a picture draws, when a trace has maps of several."""
 
 
-def _rounded(values: Any) -> Any:
+def rounded(values: Any) -> Any:
+    """The floats of a record to 4 places, as a trace writes them."""
     if isinstance(values, float):
         return round(values, 4)
     if isinstance(values, (list, tuple)):
-        return [_rounded(v) for v in values]
+        return [rounded(v) for v in values]
     if isinstance(values, dict):
-        return {k: _rounded(v) for k, v in values.items()}
+        return {k: rounded(v) for k, v in values.items()}
     return values
 
 
@@ -54,11 +61,14 @@ class TraceWriter:
         except OSError as exc:
             raise MazebotError(f"{path}: cannot write the trace: {exc.strerror}") from None
 
-    def write(self, record: dict[str, Any]) -> None:
+    def write(self, record: dict[str, Any], round_floats: bool = True) -> None:
+        """One line, its floats to 4 places; `round_floats=False` when the caller has
+        rounded them already (a map record: thousands of whole numbers, costly to walk)."""
         if self.error is not None:
             return
         try:
-            self.file.write(json.dumps(_rounded(record), separators=(",", ":")) + "\n")
+            line = json.dumps(rounded(record) if round_floats else record, separators=(",", ":"))
+            self.file.write(line + "\n")
         except OSError as exc:
             self._failed(exc)
 
@@ -77,12 +87,21 @@ class TraceWriter:
 
 class Trace(NamedTuple):
     """A trace read back: its header, its ticks, the runner's final stop and the outcome
-    (the last two None when the trace has none)."""
+    (the last two None when the trace has none), and its map records in order (none for a
+    tree without a map)."""
 
     header: dict[str, Any]
     ticks: list[dict[str, Any]]
     stop: dict[str, Any] | None
     outcome: dict[str, Any] | None
+    maps: list[dict[str, Any]]
+
+    def final_map(self) -> dict[str, Any] | None:
+        """The robot's map at the end: the last record of the entry `map`, else the last
+        map record; None without one."""
+        named = [record for record in self.maps if record.get("entry") == MAP_ENTRY]
+        found = named or self.maps
+        return found[-1] if found else None
 
 
 def load_trace(path: str | Path) -> Trace:
@@ -92,9 +111,10 @@ def load_trace(path: str | Path) -> Trace:
     ticks: list[dict[str, Any]] = []
     stop: dict[str, Any] | None = None
     outcome: dict[str, Any] | None = None
+    maps: list[dict[str, Any]] = []
     for number, line in _lines(path):
         record = _record(path, number, line)
-        kind = next((k for k in ("header", "stop", "outcome") if k in record), "tick")
+        kind = next((k for k in KINDS if k in record), "tick")
         payload = record if kind == "tick" else record[kind]
         wrong = problem(kind, payload)
         if not wrong and kind == "tick" and len(payload["status"]) != len(header.get("nodes", [])):
@@ -107,9 +127,11 @@ def load_trace(path: str | Path) -> Trace:
             stop = payload
         elif kind == "outcome":
             outcome = payload
+        elif kind == "map":
+            maps.append(payload)
         else:
             ticks.append(payload)
-    return Trace(header, ticks, stop, outcome)
+    return Trace(header, ticks, stop, outcome, maps)
 
 
 def read_trace(

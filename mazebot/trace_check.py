@@ -7,6 +7,7 @@ refused with the field that is wrong, never drawn half-way or crashed on.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from contextlib import suppress
@@ -125,9 +126,11 @@ FAULT = {
 
 
 def problem(kind: str, record: Any) -> str:
-    """What is wrong with a record of `kind` (header, tick, stop, outcome), or ''."""
+    """What is wrong with a record of `kind` (header, tick, map, stop, outcome), or ''."""
     if not isinstance(record, dict):
         return f"the {kind} must be an object"
+    if kind == "map":
+        return map_problem(record)
     fields = {"header": HEADER, "tick": TICK, "stop": STOP, "outcome": OUTCOME}[kind]
     if kind == "tick":
         missing = [key for key in REQUIRED_IN_TICK if key not in record]
@@ -144,6 +147,68 @@ def _fields(record: dict[str, Any], fields: dict[str, Check], kind: str) -> str:
         if key in record and (should := check(record[key])):
             return f"the {kind}'s '{key}' must be {should}"
     return ""
+
+
+MAP_MAX_CELLS = 256
+"""The most columns or rows a map has (mazebot.cell_map.parse_size)."""
+Span = tuple[int | None, int | None]
+"""The lowest and highest whole number a place of a list takes; None: no bound."""
+
+
+def _map_size(value: Any) -> str:
+    ok = _within(value, [(1, MAP_MAX_CELLS), (1, MAP_MAX_CELLS)])
+    return "" if ok else f"[columns, rows], whole numbers from 1 to {MAP_MAX_CELLS}"
+
+
+MAP = {"size": _map_size, "cell_cm": number(0.001, 1000), "t": number(), "entry": text}
+REQUIRED_IN_MAP = ("size", "cell_cm", "walls", "open", "visits")
+
+
+def map_problem(record: dict[str, Any]) -> str:
+    """What is wrong with a map record (mazebot.trace_maps), or ''. Its cells may be one
+    outside the maze (an exit), no further; a wall or opening is the east (0) or north (1)
+    side of a cell; a visit counts from 1; the pose is [col, row, heading 0-3, turns]."""
+    missing = [key for key in REQUIRED_IN_MAP if key not in record]
+    if missing:
+        return f"a map needs '{missing[0]}'"
+    if found := _fields(record, MAP, "map"):
+        return found
+    cols, rows = record["size"]
+    place: list[Span] = [(-1, cols), (-1, rows)]
+    cell = f"col from -1 to {cols}, row from -1 to {rows}"
+    side = f"[col, row, side] of whole numbers ({cell}, side 0: east or 1: north)"
+    lists = {
+        "walls": (side, [*place, (0, 1)]),
+        "open": (side, [*place, (0, 1)]),
+        "visits": (
+            f"[col, row, times] of whole numbers ({cell}, times from 1)",
+            [*place, (1, None)],
+        ),
+    }
+    for key, (what, spans) in lists.items():
+        value = record[key]
+        if not isinstance(value, list):
+            return f"the map's '{key}' must be a list of {what}"
+        wrong = [item for item in value if not _within(item, spans)]
+        if wrong:
+            return f"the map's '{key}' has {json.dumps(wrong[0])[:40]}: each must be {what}"
+    if "pose" in record and not _within(record["pose"], [*place, (0, 3), (None, None)]):
+        pose = f"[col, row, heading, turns] of whole numbers ({cell}, heading 0 to 3)"
+        return f"the map's 'pose' must be {pose}"
+    return ""
+
+
+def _within(value: Any, spans: list[Span]) -> bool:
+    """A list of whole numbers, one for each span, each within its span."""
+    if not (isinstance(value, list) and len(value) == len(spans)):
+        return False
+    return all(
+        isinstance(v, int)
+        and not isinstance(v, bool)
+        and (low is None or v >= low)
+        and (high is None or v <= high)
+        for v, (low, high) in zip(value, spans, strict=True)
+    )
 
 
 def _faults(value: Any) -> str:
