@@ -13,6 +13,7 @@ from typing import Any
 import py_trees
 
 _run_numbers = itertools.count(1)
+_MISSING = object()
 
 
 class RunBlackboard:
@@ -38,8 +39,11 @@ class RunBlackboard:
         return self.client.exists(key)
 
     def snapshot(self) -> dict[str, Any]:
-        """Every entry that has a value, for the trace."""
-        return {k: self.client.get(k) for k in self.keys if self.client.exists(k)}
+        """Every entry that has a value, for the trace: read from py_trees' storage at once,
+        since through the client each read costs what a tick of a small tree does."""
+        storage, prefix = py_trees.blackboard.Blackboard.storage, self.namespace + "/"
+        found = ((key, storage.get(prefix + key, _MISSING)) for key in self.keys)
+        return {key: value for key, value in found if value is not _MISSING}
 
     def close(self) -> None:
         """Forget this run's entries and the client, leaving the global blackboard as found."""

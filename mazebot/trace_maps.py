@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import py_trees
-
 from mazebot.blackboard import RunBlackboard
 from mazebot.cell_map import CellMap, CellPose
 from mazebot.trace import TraceWriter, rounded
@@ -22,21 +20,11 @@ POSE_ENTRY = "pose"
 """The CellPose written with the maps when the blackboard holds more than one."""
 WHOLE_LISTS = frozenset({"walls", "open", "visits"})
 """The parts of a map record that hold whole numbers only (mazebot.cell_map.CellMap.record)."""
-_MISSING = object()
-
-
-def _entries(blackboard: RunBlackboard) -> dict[str, Any]:
-    """Every entry that has a value, as `RunBlackboard.snapshot` gives them, but read from
-    py_trees' storage (a dict) at once: through the client, each tick would cost a tenth of
-    a wall follower's run."""
-    storage, prefix = py_trees.blackboard.Blackboard.storage, blackboard.namespace + "/"
-    found = ((key, storage.get(prefix + key, _MISSING)) for key in blackboard.keys)
-    return {key: value for key, value in found if value is not _MISSING}
 
 
 def _maps_and_pose(blackboard: RunBlackboard) -> tuple[dict[str, CellMap], CellPose | None]:
     """The blackboard's maps by entry name, and the pose to write with them."""
-    entries = _entries(blackboard)
+    entries = blackboard.snapshot()
     maps = {key: value for key, value in entries.items() if isinstance(value, CellMap)}
     poses = {key: value for key, value in entries.items() if isinstance(value, CellPose)}
     pose = poses.get(POSE_ENTRY) or next(iter(poses.values()), None)

@@ -24,7 +24,7 @@ from mazebot.maze import Maze, load_maze
 from mazebot.maze_grid import between
 from mazebot.trace import Trace, TraceWriter, load_trace
 from mazebot.trace_check import problem
-from mazebot.trace_maps import MapWriter, _entries
+from mazebot.trace_maps import MapWriter
 
 ROOT = Path(__file__).resolve().parent.parent
 WALL_FOLLOWER = ROOT / "trees" / "wall_follower.yaml"
@@ -201,13 +201,14 @@ def test_the_pose_written_is_the_entry_pose_else_the_only_one(
     assert record.get("pose") == expected
 
 
-def test_the_writer_reads_the_entries_the_blackboard_has() -> None:
+def test_a_snapshot_holds_its_own_runs_entries_that_have_values() -> None:
     board, _ = blackboard_with_map("pose")
     other = RunBlackboard(["map", "pose", "later"])  # another run's entries of the same names
     other.set("map", 1)
     try:
-        assert _entries(board) == board.snapshot()
-        assert _entries(other) == other.snapshot() == {"map": 1}
+        assert board.snapshot() == {k: board.get(k) for k in board.keys if board.exists(k)}
+        assert isinstance(board.snapshot()["map"], CellMap)  # not the other run's 1
+        assert other.snapshot() == {"map": 1}
     finally:
         board.close()
         other.close()
