@@ -6,8 +6,8 @@ the outer wall (`mazebot maze generate --size 16x16 --goal exit --braid-pct 0 --
 on them, one trial a maze (seed 0), with the paper's robot (robots/ev3_paper.yaml) and its
 default noise, for `trees/wall_follower.yaml` with each hand and for `trees/pledge.yaml`.
 In a perfect maze every wall hangs together with the outer wall, so either hand leads to
-the exit; the left-hand rule on the grid (tests/grid_rule.py) says how many cells and turns
-it takes. Prints a row a tree, the escape rate beside its target (100 %) with PASS or MISS,
+the exit; the same rule on the grid (tests/grid_rule.py) says how many cells and turns it
+takes, and the table counts the runs that drove exactly that path. Prints a row a tree, the escape rate beside its target (100 %) with PASS or MISS,
 and every run that did not escape with the `mazebot run` command that replays it.
 
     python benchmarks/exit_mazes.py [--mazes N] [--robot FILE] [--cell-cm CM] [--jobs J]
@@ -19,21 +19,28 @@ import argparse
 import statistics
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from bare import verdict
 from maze_runs import ROOT, cells_driven, same_cells, trials, write_mazes
 
-from mazebot.maze import load_maze
+from mazebot.maze import Maze, load_maze
 from mazebot.stats import wilson_interval
 
 sys.path.insert(0, str(ROOT / "tests"))  # the tests' grid solver, tests/grid_rule.py
-from grid_rule import follow_wall
+from grid_rule import GridRun, follow_wall, pledge
 
-RUNS: tuple[tuple[str, str, list[str]], ...] = (  # label, tree, --set values
-    ("wall_follower.yaml hand=left", "trees/wall_follower.yaml", ["hand=left"]),
-    ("wall_follower.yaml hand=right", "trees/wall_follower.yaml", ["hand=right"]),
-    ("pledge.yaml (hand=right)", "trees/pledge.yaml", []),
+RUNS: tuple[tuple[str, str, list[str], Callable[[Maze], GridRun]], ...] = (
+    # label, tree, --set values, the same rule on the grid
+    ("wall_follower.yaml hand=left", "trees/wall_follower.yaml", ["hand=left"], follow_wall),
+    (
+        "wall_follower.yaml hand=right",
+        "trees/wall_follower.yaml",
+        ["hand=right"],
+        lambda maze: follow_wall(maze, "right"),
+    ),
+    ("pledge.yaml (hand=right)", "trees/pledge.yaml", [], lambda maze: pledge(maze, "right")),
 )
 
 
@@ -56,11 +63,8 @@ def main() -> None:
             f"{args.mazes})",
             flush=True,
         )
-        grids = {
-            hand: [follow_wall(load_maze(path), hand) for path in mazes]
-            for hand in ("left", "right")
-        }
-        for label, tree, sets in RUNS:
+        loaded = [load_maze(path) for path in mazes]
+        for label, tree, sets, rule in RUNS:
             options = ["--robot", args.robot, "--jobs", str(args.jobs)]
             options += ["--time-limit-s", f"{args.time_limit_s:g}"]
             options += [word for value in sets for word in ("--set", value)]
@@ -70,19 +74,17 @@ def main() -> None:
             low, high = wilson_interval(len(escaped), len(rows))
             times = [row["time_s"] for row in escaped]
             turns = [row["turns"] for row in escaped]
-            hand = sets[0].removeprefix("hand=") if sets else None
-            on_path = "-"
-            if hand:  # the wall follower: did it drive the grid rule's path?
-                same = sum(
-                    row["outcome"] == "escaped"
-                    and row["turns"] == grid.turns
-                    and same_cells(cells_driven(row, args.cell_cm), grid.moves)
-                    for row, grid in zip(rows, grids[hand], strict=True)
-                )
-                on_path = f"{same} of {len(rows)}"
+            grids = [rule(maze) for maze in loaded]
+            on_path = sum(  # did it drive the grid rule's path?
+                grid.reached
+                and row["outcome"] == "escaped"
+                and row["turns"] == grid.turns
+                and same_cells(cells_driven(row, args.cell_cm), grid.moves)
+                for row, grid in zip(rows, grids, strict=True)
+            )
             lines.append(
                 f"| {label} | {len(escaped)} of {len(rows)} | {100 * low:.0f}-{100 * high:.0f} % "
-                f"| {_spread(times, ' s')} | {_spread(turns, '')} | {on_path} |"
+                f"| {_spread(times, ' s')} | {_spread(turns, '')} | {on_path} of {len(rows)} |"
             )
             failures += [
                 f"- {label}, {Path(row['maze']).name}: {row['outcome']}, {row['reason']}; "

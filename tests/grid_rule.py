@@ -1,11 +1,16 @@
-"""The wall follower's rule on a maze's grid: what `trees/wall_follower.yaml` should do.
+"""The wall follower's and Pledge's rules on a maze's grid: what `trees/wall_follower.yaml`
+and `trees/pledge.yaml` should do.
 
-The answer the physics is checked against. It knows the maze's walls (the tree finds them)
-and moves from cell to cell with the tree's choices: at each cell the hand's side if it is
-open, else straight on, else the other side, else back. It stops when it is in a goal cell
-(or, for an exit maze, has left the maze through the exit) or when it comes into a cell
-with a heading it came into it with before (the tree's `Visited: {same_heading: true,
-times: 2}`; the start is no arrival): from there it would go round for ever.
+The answer the physics is checked against. It knows the maze's walls (the trees find them)
+and moves from cell to cell with the trees' choices. The wall follower, at each cell: the
+hand's side if it is open, else straight on, else the other side, else back. It stops when
+it is in a goal cell (or, for an exit maze, has left the maze through the exit) or when it
+comes into a cell with a heading it came into it with before (the tree's `Visited:
+{same_heading: true, times: 2}`; the start is no arrival): from there it would go round
+for ever. Pledge counts its quarter turns (left +1, right -1; back is 2 the way away from
+the hand, as TurnTo turns it): while the count is 0, straight on, else the side away from
+the hand, else back; otherwise the wall follower's choice. The tree has no repeat test;
+here it stops when it comes into a cell with a heading and a count it had before.
 
 Directions are mazebot.cell_map's: quarter turns counter-clockwise from east (0 east,
 1 north, 2 west, 3 south); cells are (col, row) from the south-west corner.
@@ -71,18 +76,29 @@ def exit_sides(maze: Maze) -> frozenset[tuple[Cell, int]]:
 
 def follow_wall(maze: Maze, hand: str = "left") -> GridRun:
     """Follow the wall with `hand` from the maze's start until the goal or a repeat."""
+    return _walk(maze, hand, pledge=False)
+
+
+def pledge(maze: Maze, hand: str = "right") -> GridRun:
+    """Pledge with `hand` from the maze's start until the goal or a repeat of its state."""
+    return _walk(maze, hand, pledge=True)
+
+
+def _walk(maze: Maze, hand: str, pledge: bool) -> GridRun:
     turn = HAND[hand]
+    back = -2 * turn  # TurnTo turns back away from the hand
     gaps = exit_sides(maze)
     cell, heading = start_pose(maze)
     cells = [cell]
-    turns = 0
-    arrivals: set[tuple[Cell, int]] = set()
-    limit = 4 * maze.cols * maze.rows + 1  # more arrivals than there are: a bug here
+    turns = count = 0
+    seen: set[tuple[Cell, int, int]] = set()
+    limit = 64 * maze.cols * maze.rows  # Pledge's count may grow; a bound on the walk
     while len(cells) <= limit:
         if cell in maze.goal_cells:
             return GridRun(tuple(cells), turns, GOAL)
         neighbours = maze.open_neighbours(*cell)
-        for quarters in (turn, 0, -turn, 2):  # the hand's side, ahead, away, back
+        choices = (0, -turn, back) if pledge and count == 0 else (turn, 0, -turn, back)
+        for quarters in choices:  # in the order of the tree's Fallbacks
             direction = (heading + quarters) % 4
             step = STEPS[direction]
             ahead = cell[0] + step[0], cell[1] + step[1]
@@ -91,11 +107,13 @@ def follow_wall(maze: Maze, hand: str = "left") -> GridRun:
         else:
             return GridRun(tuple(cells), turns, BOXED)
         turns += quarters != 0
+        count += quarters
         cell, heading = ahead, direction
         cells.append(cell)
         if not (0 <= cell[0] < maze.cols and 0 <= cell[1] < maze.rows):
             return GridRun(tuple(cells), turns, GOAL)  # out through the exit
-        if (cell, heading) in arrivals and cell not in maze.goal_cells:
+        state = (cell, heading, count if pledge else 0)
+        if state in seen and cell not in maze.goal_cells:
             return GridRun(tuple(cells), turns, REPEAT)
-        arrivals.add((cell, heading))
+        seen.add(state)
     raise AssertionError(f"{maze.name}: {limit} moves without a repeat")

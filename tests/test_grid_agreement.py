@@ -14,11 +14,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from grid_rule import BOXED, GOAL, REPEAT, follow_wall
+from grid_rule import BOXED, GOAL, REPEAT, GridRun, follow_wall, pledge
 
 from mazebot.generate import generate
 from mazebot.maze import Maze, parse_maze
 from mazebot.maze_writer import to_grid, to_yaml
+from mazebot.outcome import Outcome
 from mazebot.session import run
 from mazebot.settings import RunSettings
 
@@ -73,6 +74,23 @@ map: |
   o   o---o---o   o
   | S             |
   o---o---o---o---o
+"""
+
+
+# A pillar (1, 1) with the start beside it, facing north: the right hand goes round it for
+# ever, the left hand and Pledge find the exit in the east wall of (2, 1).
+PILLAR = """\
+cell_cm: 18
+start: {cell: [0, 1], heading: north}
+goal: exit
+map: |
+  o---o---o---o
+  |           |
+  o   o---o   o
+  |   |   |
+  o   o---o   o
+  |           |
+  o---o---o---o
 """
 
 
@@ -147,6 +165,18 @@ def test_the_rule_leaves_by_the_exit_when_the_gap_is_the_side_it_takes() -> None
     assert (left.end, left.turns) == (GOAL, 5)
 
 
+def test_the_right_hand_circles_a_pillar_that_the_left_hand_and_pledge_leave() -> None:
+    maze = parse_maze(PILLAR, "pillar.yaml")
+    ring = ((0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0), (1, 0), (0, 0))
+    left = follow_wall(maze, "left")  # the exit is on its hand at (2, 1)
+    assert (left.cells, left.end, left.turns) == ((*ring[:5], (3, 1)), GOAL, 3)
+    right = follow_wall(maze, "right")  # the start is no arrival: it stops a cell later
+    assert (right.cells, right.end) == ((*ring, (0, 1), (0, 2)), REPEAT)
+    run_ = pledge(maze)  # north to the wall, back, round the south, out
+    assert run_.cells == ((0, 1), (0, 2), (0, 1), (0, 0), (1, 0), (2, 0), (2, 1), (3, 1))
+    assert (run_.end, run_.turns) == (GOAL, 4)
+
+
 def test_a_start_walled_on_every_side_goes_nowhere() -> None:
     maze = parse_maze("o---o---o\n| S | G |\no---o---o\n", "boxed.txt")
     assert (follow_wall(maze).cells, follow_wall(maze).end) == (((0, 0),), BOXED)
@@ -156,12 +186,14 @@ def test_a_start_walled_on_every_side_goes_nowhere() -> None:
 def test_the_rule_solves_every_perfect_maze_with_either_hand(goal: str) -> None:
     """A perfect maze's walls all hang together with the outer wall: no island. Each hand
     walks round them, one each way, and with an exit (the far corner's north wall) the two
-    walks together pass every passage twice."""
+    walks together pass every passage twice. Pledge leaves by the exit too."""
     for seed in range(20):
         generated = generate(8, 8, braid_pct=0, goal=goal, seed=seed)
         maze = parse_maze(to_yaml(generated, "perfect", "a test maze"), "perfect.yaml")
         left, right = follow_wall(maze, "left"), follow_wall(maze, "right")
         assert left.reached and right.reached, (goal, seed)
+        if goal == "exit":
+            assert pledge(maze, "left").reached and pledge(maze, "right").reached, seed
         if goal == "exit":  # together the hands walk each of the 63 passages both ways
             assert left.moves + right.moves == 2 * 63 + 2, seed  # and each leaves once
 
@@ -172,6 +204,32 @@ PHYSICS = [(30, 2, "left"), (30, 5, "left"), (30, 15, "left"), (30, 17, "left")]
 PHYSICS += [(30, 13, "right"), (0, 3, "left")]
 
 
+def _physics(maze: Path, tree: str, hand: str) -> Outcome:
+    """The tree in the simulator with the contest's mouse, its default noise."""
+    return run(
+        RunSettings(
+            tree=str(ROOT / "trees" / tree),
+            maze=str(maze),
+            robot=str(ROOT / "robots" / "micromouse.yaml"),
+            overrides={"hand": hand},
+            time_limit_s=600,
+        )
+    )
+
+
+def _same_run(outcome: Outcome, expected: GridRun, success: str) -> None:
+    """The physics run ended as the grid run, after its turns and cells."""
+    if expected.reached:
+        assert outcome.outcome == success, outcome
+    else:  # the tree gives up where the rule repeats itself
+        assert expected.end == REPEAT
+        assert (outcome.outcome, outcome.details["cause"]) == ("failed", "tree failure")
+        assert "Visited: cell {},{} entered".format(*expected.cells[-1]) in outcome.reason
+    assert outcome.turns == expected.turns, outcome
+    # the same cells: the referee ends a goal run as the body enters the goal cell
+    assert outcome.distance_cm / 18 == pytest.approx(expected.moves, abs=0.75), outcome
+
+
 @pytest.mark.parametrize(("braid_pct", "seed", "hand"), PHYSICS)
 def test_the_wall_follower_in_physics_does_what_the_rule_does_on_the_grid(
     tmp_path: Path, braid_pct: float, seed: int, hand: str
@@ -180,21 +238,18 @@ def test_the_wall_follower_in_physics_does_what_the_rule_does_on_the_grid(
     path = tmp_path / f"centre_{braid_pct}_{seed}.txt"
     path.write_text(text, encoding="utf-8")
     expected = follow_wall(parse_maze(text, path.name), hand)
-    outcome = run(
-        RunSettings(
-            tree=str(ROOT / "trees" / "wall_follower.yaml"),
-            maze=str(path),
-            robot=str(ROOT / "robots" / "micromouse.yaml"),
-            overrides={"hand": hand},
-            time_limit_s=600,
-        )
-    )
-    if expected.reached:
-        assert outcome.outcome == "reached_goal", outcome
-    else:  # the tree gives up where the rule repeats itself
-        assert expected.end == REPEAT
-        assert (outcome.outcome, outcome.details["cause"]) == ("failed", "tree failure")
-        assert "Visited: cell {},{} entered".format(*expected.cells[-1]) in outcome.reason
-    assert outcome.turns == expected.turns, outcome
-    # the same cells: the referee ends a goal run as the body enters the goal cell
-    assert outcome.distance_cm / 18 == pytest.approx(expected.moves, abs=0.75), outcome
+    _same_run(_physics(path, "wall_follower.yaml", hand), expected, "reached_goal")
+
+
+@pytest.mark.parametrize(
+    ("tree", "hand"),
+    [("wall_follower.yaml", "left"), ("wall_follower.yaml", "right"), ("pledge.yaml", "right")],
+)
+def test_round_the_pillar_physics_does_what_the_rules_do_on_the_grid(
+    tmp_path: Path, tree: str, hand: str
+) -> None:
+    path = tmp_path / "pillar.yaml"
+    path.write_text(PILLAR, encoding="utf-8")
+    maze = parse_maze(PILLAR, path.name)
+    expected = pledge(maze, hand) if tree == "pledge.yaml" else follow_wall(maze, hand)
+    _same_run(_physics(path, tree, hand), expected, "escaped")
