@@ -24,10 +24,11 @@ from mazebot.ports import Entry, In
 HEADING_GAIN = 3.0  # deg/s of turn for each degree off the road's direction
 OFFSET_GAIN = 6.0  # deg/s of turn for each cm off the road's middle
 MAX_STEER_DEG_S = 45.0
-SLOPE_WINDOW = 10  # ticks of wall readings that estimate the heading
-SLOPE_MIN_CM = 4.0  # the least travel over the window that gives a heading
+SLOPE_WINDOW = 20  # ticks of wall readings that estimate the heading
+SLOPE_MIN_CM = 10.0  # the least travel over the window that gives a heading
 SLOPE_BLEND = 0.1  # how much of each new estimate enters the heading belief
 MEDIAN_OF = 5  # ticks of side readings whose median is used: a misread lasts one update
+MEDIAN_LEAST = 3  # readings a median needs before it is trusted (a drive's first ticks)
 NEAR_CM = 3.0  # a side reading this close to the middle's distance is the wall's
 STEADY_TICKS = 6  # ... or one farther off (up to a quarter cell) that holds this long
 STEADY_CM = 1.0  # ... within this much
@@ -126,6 +127,8 @@ class DriveCells(ByOdometry):
         recent.append(self.ctx.distance(sensor))
         median = statistics.median(recent)
         medians.append(median)
+        if len(recent) < MEDIAN_LEAST:
+            return None
         off = abs(median - self.centred[sensor])
         if off <= min(NEAR_CM, self.map.cell_cm / 6):
             return median

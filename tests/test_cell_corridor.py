@@ -129,28 +129,12 @@ def within(ticks: list[dict[str, Any]], offset_cm: float, heading_deg: float) ->
     )
 
 
-MISREAD = (
-    "issue 8 must-show not met on this seed: side misreads held for two ticks each outvote "
-    "the median of DriveCells' last 5 ticks (3 sensor updates), or fill a median window "
-    "that a drive has only just started; the offset they give is steered on, and "
-    "_learn_heading fits a slope over as little as 4 cm of road and blends it into "
-    "heading_ref on every tick it stays in the 10-tick window: the robot turns off the "
-    "road's direction ({})"
-)
-
-
-def known_failure(seed: int, measured: str) -> Any:
-    """A seed the must-show fails on today: strict, so a fix turns it into a failure to
-    remove this mark."""
-    return pytest.param(seed, marks=pytest.mark.xfail(strict=True, reason=MISREAD.format(measured)))
-
-
 @pytest.mark.parametrize(
     "seed",
     [
         *range(12),
-        known_failure(59, "seed 59: 4.70 deg at y 241 cm; offset 1.16 cm"),
-        known_failure(121, "seed 121: 3.50 deg at y 270 cm; offset 0.43 cm"),
+        59,  # a misread on a drive's first ticks once turned the robot 4.7 degrees
+        121,  # three misreads in five ticks once turned it 3.5 degrees
     ],
 )
 def test_drive_cells_holds_the_centre_line_and_heading_over_ten_cells(folder, seed: int) -> None:

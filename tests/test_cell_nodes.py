@@ -20,6 +20,7 @@ from typing import ClassVar
 
 import pytest
 from mazebot.backends.mock import MockRobot, parse_scenario
+from mazebot.behaviours.cell_motion import MEDIAN_LEAST
 from process import mazebot
 from py_trees.common import Status
 
@@ -417,12 +418,15 @@ def test_drive_cells_steers_toward_the_middle_of_the_road(
     run = run_cells(tree("DriveCells"), sensors(255, left, right))
     commands = moving(run.robot)
     assert commands
-    # the first command already steers, and none steers the other way
+    # straight until a side's median has MEDIAN_LEAST readings, then it steers, and never
+    # the other way
+    first = MEDIAN_LEAST - 1
+    assert all(lw == rw for lw, rw in commands[:first])
     if steer == "right":  # clockwise: the left wheel faster
-        assert commands[0][0] > commands[0][1]
+        assert commands[first][0] > commands[first][1]
         assert all(lw >= rw for lw, rw in commands)
     else:
-        assert commands[0][0] < commands[0][1]
+        assert commands[first][0] < commands[first][1]
         assert all(lw <= rw for lw, rw in commands)
 
 
