@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import statistics
+from typing import Any
 
 from mazebot.behaviours.action import Action, timeout_port
 from py_trees.common import Status
@@ -24,7 +25,6 @@ from mazebot.cell_map import (
     parse_size,
 )
 from mazebot.context import RunContext
-from mazebot.errors import MazebotError
 from mazebot.node import Leaf
 from mazebot.ports import Entry, In
 
@@ -65,15 +65,27 @@ class StartMap(Leaf):
     heading: str
     goal: str
 
+    @classmethod
+    def check_values(cls, values: dict[str, Any]) -> list[str]:
+        """The start cell and the goal cells inside the maze's size."""
+        size, start, goal = (values.get(k) for k in ("size", "start", "goal"))
+        if not all(isinstance(v, str) for v in (size, start, goal)):
+            return []
+        cols, rows = parse_size(str(size))
+        wrong = []
+        col, row = parse_cell(str(start))
+        if not (col < cols and row < rows):
+            wrong.append(f"port 'start': cell {start} is outside the maze of {size} cells")
+        try:
+            parse_goal(str(goal), (cols, rows))
+        except ValueError as exc:
+            wrong.append(f"port 'goal': {exc}")
+        return wrong
+
     def update(self) -> Status:
         cols, rows = parse_size(self.size)
         start = parse_cell(self.start)
-        try:
-            goal = parse_goal(self.goal, (cols, rows))
-        except ValueError as exc:
-            raise MazebotError(f"{self.name}: port 'goal': {exc}") from None
-        if not (start[0] < cols and start[1] < rows):
-            raise MazebotError(f"{self.name}: start cell {self.start} is outside {self.size}")
+        goal = parse_goal(self.goal, (cols, rows))
         maze_map = CellMap(cols, rows, self.cell_cm, self.wall_cm, goal)
         pose = CellPose(start, DIRECTIONS.index(self.heading))
         maze_map.visit(pose.cell)
@@ -92,7 +104,8 @@ class SenseWalls(Action):
         In("front", str, "front", doc="sensor looking ahead", sensor=True),
         In("left", str, "left", doc="sensor looking left", sensor=True),
         In("right", str, "right", doc="sensor looking right", sensor=True),
-        In("samples", int, 6, doc="readings of each sensor (one a tick)", low=1),
+        In("samples", int, 5, doc="readings of each sensor", low=1),
+        In("every_s", float, 0.1, "s", "time between readings: the sensors' update period", low=0),
         Entry("map", CellMap, "the map to write into"),
         Entry("pose", CellPose, "where the robot is"),
         timeout_port(5.0),
@@ -101,6 +114,7 @@ class SenseWalls(Action):
     left: str
     right: str
     samples: int
+    every_s: float
     map: CellMap
     pose: CellPose
 
@@ -108,33 +122,52 @@ class SenseWalls(Action):
         super().initialise()
         self.sides = {"front": self.front, "left": self.left, "right": self.right}
         self.readings: dict[str, list[float]] = {side: [] for side in self.sides}
+        self.truths: dict[str, list[float]] = {side: [] for side in self.sides}
+        self.last_s: float | None = None
         self.ctx.stop()
 
     def step(self) -> Status:
+        now = self.ctx.now()
+        if self.last_s is not None and now - self.last_s < self.every_s - 1e-9:
+            return Status.RUNNING  # the same update of the sensors: no news
+        self.last_s = now
         for side, sensor in self.sides.items():
             self.readings[side].append(self.ctx.distance(sensor))
-        if len(self.readings["front"]) < self.samples:
+            self.truths[side].append(self.ctx.truth(sensor))
+        taken = len(self.readings["front"])
+        if taken < self.samples:
             return Status.RUNNING
-        verdicts = {side: self._verdict(side) for side in self.sides}
-        if None in verdicts.values() and len(self.readings["front"]) < 3 * self.samples:
+        verdicts = {
+            side: _verdict(self.readings[side], self._threshold(side)) for side in self.sides
+        }
+        if None in verdicts.values() and taken < 3 * self.samples:
             return Status.RUNNING
         for side, wall in verdicts.items():
             if wall is None:  # still split: the median decides
                 wall = statistics.median(self.readings[side]) < self._threshold(side)
             self.map.set_wall(self.pose.cell, self.pose.direction(side), wall)
+            self._tell_misread(side, wall)
         return Status.SUCCESS
+
+    def _tell_misread(self, side: str, wall: bool) -> None:
+        """If the true distances would have given the other answer, tell the backend."""
+        truths = self.truths[side]
+        true_wall = statistics.median(truths) < self._threshold(side)
+        if true_wall != wall:
+            read = statistics.median(self.readings[side])
+            self.ctx.robot.misled(self.sides[side], read, statistics.median(truths), self.name)
 
     def _threshold(self, side: str) -> float:
         """Halfway between the wall of this cell and the next one along the sensor's look."""
         near = centred_cm(self.ctx, self.sides[side], self.map.cell_cm, self.map.wall_cm)
         return near + self.map.cell_cm / 2
 
-    def _verdict(self, side: str) -> bool | None:
-        """Wall (True) or opening (False) if enough readings agree, else None."""
-        readings = self.readings[side]
-        walls = sum(r < self._threshold(side) for r in readings)
-        if walls >= AGREE * len(readings):
-            return True
-        if len(readings) - walls >= AGREE * len(readings):
-            return False
-        return None
+
+def _verdict(readings: list[float], threshold: float) -> bool | None:
+    """Wall (True) or opening (False) if enough readings agree, else None."""
+    walls = sum(r < threshold for r in readings)
+    if walls >= AGREE * len(readings):
+        return True
+    if len(readings) - walls >= AGREE * len(readings):
+        return False
+    return None

@@ -201,6 +201,9 @@ class _Compiler:
                     )
                 else:
                     values[port.name] = port.default
+        if node_type.check is not None and len(values) == len(node_type.ports):
+            for wrong in node_type.check(values):  # every port has a good value: together?
+                self.problems.add(node.mark, wrong, node.path)
         for port in node_type.ports:
             count = values.get(port.name)
             if port.counts_children and isinstance(count, int) and node.written_children:

@@ -67,9 +67,9 @@ class RunContext:
         sensor whose reading differed from the truth."""
         read = _Readings(self.distance, sensors)
         decided = test(read)
-        if all(self._truth(s) == value for s, value in read.read.items()):
+        if all(self.truth(s) == value for s, value in read.read.items()):
             return decided
-        truth = _Readings(self._truth, sensors)
+        truth = _Readings(self.truth, sensors)
         if test(truth) != decided:
             for sensor, true in truth.read.items():
                 reading = self.distance(sensor)
@@ -77,7 +77,7 @@ class RunContext:
                     self.robot.misled(sensor, reading, true, node)
         return decided
 
-    def _truth(self, sensor: str) -> float:
+    def truth(self, sensor: str) -> float:
         """What a sensor would have read without a misread: its reading where unknown."""
         true = self.robot.true_distance_cm(sensor)
         return self.distance(sensor) if true is None else checked_reading(sensor, true)

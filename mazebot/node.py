@@ -60,6 +60,12 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.ctx.blackboard.set(self._writes[port_name], value)
 
     @classmethod
+    def check_values(cls, values: dict[str, Any]) -> list[str]:
+        """What is wrong with the node's port values together, when the tree loads (a
+        value from the blackboard is a BlackboardKey or KeyRef here, and may be skipped)."""
+        return []
+
+    @classmethod
     def summary(cls) -> str:
         """The first line of the docstring: the node's one-line doc."""
         return (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""

@@ -31,6 +31,9 @@ class NodeType:
     build: Build
     ports: tuple[Port, ...] = ()
     origin: str = "mazebot"
+    check: Callable[[dict[str, Any]], list[str]] | None = None
+    """What is wrong with a node's port values taken together (each port's own check has
+    passed), when the tree loads; values from the blackboard are not known yet."""
 
     @classmethod
     def control(cls, name: str, doc: str, build: Build, ports: tuple[Port, ...] = ()) -> NodeType:
@@ -50,6 +53,7 @@ class NodeType:
             build=lambda name, values, children: leaf_class(name, values),
             ports=tuple(leaf_class.ports),
             origin=origin,
+            check=leaf_class.check_values,
         )
 
     @property

@@ -195,20 +195,20 @@ def test_start_map_reads_the_heading(run_cells, kept, heading: str) -> None:
 @pytest.mark.parametrize(
     ("start", "goal", "message"),
     [
-        ("9,9", "exit", "start cell 9,9 is outside 5x5"),
-        ("5,0", "exit", "start cell 5,0 is outside 5x5"),
-        ("0,5", "exit", "start cell 0,5 is outside 5x5"),
+        ("9,9", "exit", "port 'start': cell 9,9 is outside the maze of 5x5 cells"),
+        ("5,0", "exit", "port 'start': cell 5,0 is outside the maze of 5x5 cells"),
+        ("0,5", "exit", "port 'start': cell 0,5 is outside the maze of 5x5 cells"),
         ("0,0", "7,7", "port 'goal': goal cell 7,7 is outside 5x5"),
         ("0,0", "1,1 0,5", "port 'goal': goal cell 0,5 is outside 5x5"),
     ],
 )
-def test_a_start_or_goal_outside_the_maze_is_a_clear_error_before_anything_moves(
+def test_a_start_or_goal_outside_the_maze_is_a_clear_error_when_the_tree_loads(
     run_cells, start: str, goal: str, message: str
 ) -> None:
     with pytest.raises(MazebotError) as caught:
         run_cells(tree("DriveCells", start=start, goal=goal))
     assert message in str(caught.value)
-    assert str(caught.value).startswith("StartMap: ")  # the node that said it
+    assert "cells.yaml:4:9: Main/Sequence[0]/StartMap: " in str(caught.value)  # where
 
 
 def test_a_start_cell_set_outside_the_maze_stops_mazebot_run_with_exit_2(tmp_path) -> None:
@@ -224,7 +224,7 @@ def test_a_start_cell_set_outside_the_maze_stops_mazebot_run_with_exit_2(tmp_pat
         cwd=tmp_path,
     )
     assert result.returncode == 2, result
-    assert "start cell 4,0 is outside 4x8" in result.stderr
+    assert "cell 4,0 is outside the maze of 4x8 cells" in result.stderr
     assert "Traceback" not in result.stderr
 
 
@@ -269,8 +269,8 @@ def test_sense_walls_writes_the_three_walls_the_readings_agree_on(run_cells, kep
     assert seen.wall((2, 2), EAST) is True  # right
     assert seen.wall((2, 2), SOUTH) is None  # behind: not looked at
     assert seen.wall((1, 2), EAST) is False and seen.wall((3, 2), WEST) is True
-    # six readings, one a tick (0 to 0.25 s), the motors stopped
-    assert kept[0].time_s == pytest.approx(0.25)
+    # five readings 0.1 s apart, one each update of the sensors (0 to 0.4 s), motors stopped
+    assert kept[0].time_s == pytest.approx(0.4)
     assert moving(run.robot) == []
 
 
@@ -299,13 +299,47 @@ def test_sense_walls_turns_the_robots_sides_into_compass_sides(run_cells, kept, 
 def test_sense_walls_does_not_believe_a_misread(
     run_cells, kept, sensor: str, true_cm: float, misread_cm: float, wall: bool, ticks: int
 ) -> None:
-    """One misread among six readings (one or two ticks long) is outvoted."""
+    """One misread among five readings (one or two ticks long: one reading) is outvoted."""
     reading = steps((0, true_cm), (0.075, misread_cm), (0.075 + 0.05 * ticks, true_cm))
     readings = {"front": FRONT_WALL, "left": SIDE_WALL, "right": SIDE_WALL, sensor: reading}
     run_cells(tree("SenseWalls", "Keep"), sensors(**readings))
     direction = {"front": NORTH, "left": WEST, "right": EAST}[sensor]
     assert kept[0].map.wall((2, 2), direction) is wall
-    assert kept[0].time_s == pytest.approx(0.25)  # no more readings were needed
+    assert kept[0].time_s == pytest.approx(0.4)  # no more readings were needed
+
+
+class KnowsTheTruth(MockRobot):
+    """The mock, told what the sensors should read (as the simulator knows), and keeping
+    what it is told of misreads (as the referee does)."""
+
+    truth: ClassVar[dict[str, float]] = {}
+
+    def __init__(self, *args: object) -> None:
+        super().__init__(*args)  # type: ignore[arg-type]
+        self.told: list[tuple[str, float, float, str]] = []
+
+    def true_distance_cm(self, sensor: str) -> float | None:
+        return self.truth.get(sensor)
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        self.told.append((sensor, read_cm, true_cm, node))
+
+
+@pytest.mark.parametrize(("read", "told"), [(255, True), (SIDE_WALL, False)])
+def test_sense_walls_tells_the_backend_of_misreads_that_changed_the_map(
+    tmp_path, paper_robot, registry, read: float, told: bool
+) -> None:
+    """Every reading of the left lost (255) where the truth is a wall: the map says open,
+    and the backend hears of it; readings that agree with the truth tell it nothing."""
+    path = tmp_path / "cells.yaml"
+    path.write_text(tree("SenseWalls"), encoding="utf-8")
+    compiled = compile_tree(path, {}, paper_robot.sensor_names, registry)
+    scenario = sensors(FRONT_WALL, read, SIDE_WALL)
+    data = load_text(scenario, "<scenario>")
+    robot = KnowsTheTruth(paper_robot, parse_scenario(data, "<scenario>", paper_robot.sensor_names))
+    robot.truth = {"front": FRONT_WALL, "left": SIDE_WALL, "right": SIDE_WALL}
+    Runner(compiled, robot, Kinematics.of(paper_robot), mounts=paper_robot.sensors).run()
+    assert robot.told == ([("left", 255.0, SIDE_WALL, "SenseWalls")] if told else [])
 
 
 def test_with_one_sample_a_misread_goes_into_the_map(run_cells, kept) -> None:
@@ -316,24 +350,24 @@ def test_with_one_sample_a_misread_goes_into_the_map(run_cells, kept) -> None:
 
 
 def test_split_readings_take_more_readings_until_they_agree(run_cells, kept) -> None:
-    """Three walls then open: 3 of 6 is no verdict; at 9 readings 6 say open (2/3)."""
+    """Two walls then open: 3 of 5 is no verdict; at 6 readings 4 say open (2/3)."""
     left = steps((0, SIDE_WALL), (0.125, SIDE_OPEN))
     run_cells(tree("SenseWalls", "Keep"), sensors(FRONT_WALL, left, SIDE_WALL))
     assert kept[0].map.wall((2, 2), WEST) is False
-    assert kept[0].time_s == pytest.approx(0.40)
+    assert kept[0].time_s == pytest.approx(0.5)
 
 
 def test_readings_that_never_agree_are_decided_by_the_median_at_three_times_the_samples(
     run_cells, kept
 ) -> None:
-    """Wall and open on alternate ticks: no 2/3 ever; after 18 readings the median (22.2 cm,
-    below the 24.4 cm threshold) says wall."""
+    """Wall and open on alternate readings: no 2/3 ever; after 15 readings (8 walls) the
+    median (5 cm, below the 24.4 cm threshold) says wall."""
     left = steps(
-        *[(max(0.0, 0.05 * k - 0.025), 5.0 if k % 2 == 0 else SIDE_OPEN) for k in range(40)]
+        *[(max(0.0, 0.1 * k - 0.025), 5.0 if k % 2 == 0 else SIDE_OPEN) for k in range(40)]
     )
     run_cells(tree("SenseWalls", "Keep"), sensors(FRONT_WALL, left, SIDE_WALL))
     assert kept[0].map.wall((2, 2), WEST) is True
-    assert kept[0].time_s == pytest.approx(0.85)
+    assert kept[0].time_s == pytest.approx(1.4)
 
 
 @pytest.mark.parametrize(
