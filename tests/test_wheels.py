@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import pytest
 from mazebot.backends.sim import SimRobot
 
+from mazebot.errors import MazebotError
 from mazebot.kinematics import Kinematics
 from mazebot.maze import parse_maze
 from mazebot.profile import RobotProfile
@@ -162,3 +164,59 @@ def test_a_free_robot_follows_its_wheels(
     assert (x, y) == pytest.approx((ax, ay), abs=0.1)  # about 1.5 mm in 40 cm of arc
     assert heading == pytest.approx((aheading + 180.0) % 360.0 - 180.0, abs=0.02)
     assert robot.referee.contact_s == 0.0
+
+
+def test_the_heading_stays_in_its_range_however_far_the_robot_turned(
+    paper_robot: RobotProfile,
+) -> None:
+    robot = box(paper_robot, 90.0)
+    robot.set_wheel_speeds(-193, 193)  # 90 deg/s to the left, from north
+    robot.advance(5.5)  # about 495 degrees
+    wheels = robot.drive.left.angle_deg, robot.drive.right.angle_deg
+    turned = Kinematics.of(paper_robot).heading_change_deg(*wheels)
+    assert turned > 450.0
+    heading = robot.pose()[2]
+    assert -180.0 <= heading < 180.0
+    assert heading == pytest.approx((90.0 + turned + 180.0) % 360.0 - 180.0, abs=0.5)
+
+
+# -- the numbers that reach pymunk
+
+
+def _body(**changes: float) -> Callable[[RobotProfile], RobotProfile]:
+    return lambda p: dataclasses.replace(p, body=dataclasses.replace(p.body, **changes))
+
+
+NAN = math.nan
+
+
+@pytest.mark.parametrize(
+    ("key", "change"),
+    [
+        ("wheels.diameter_cm", lambda p: dataclasses.replace(p, wheel_diameter_cm=NAN)),
+        ("wheels.track_width_cm", lambda p: dataclasses.replace(p, track_width_cm=NAN)),
+        ("body.length_cm", _body(length_cm=NAN)),
+        ("body.width_cm", _body(width_cm=NAN)),
+        ("body.front_cm", _body(front_cm=NAN)),
+        ("body.mass_kg", _body(mass_kg=NAN)),
+        (
+            "motor_model.tyre_friction",
+            lambda p: dataclasses.replace(
+                p, motor_model=dataclasses.replace(p.motor_model, tyre_friction=NAN)
+            ),
+        ),
+    ],
+)
+def test_the_body_refuses_a_number_pymunk_would_abort_on_and_names_it(
+    paper_robot: RobotProfile, key: str, change: Callable[[RobotProfile], RobotProfile]
+) -> None:
+    """A profile changed in code skips the loader; pymunk aborts the process on a NaN."""
+    with pytest.raises(MazebotError) as caught:
+        box(change(paper_robot), 90.0)
+    [problem] = caught.value.problems
+    assert (
+        str(problem)
+        == f"{paper_robot.file}: '{key}' must be a finite number"
+        + (str(problem).split("must be a finite number", 1)[1])
+    )
+    assert str(problem).endswith(", got nan")
