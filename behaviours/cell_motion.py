@@ -14,8 +14,8 @@ import statistics
 from collections import deque
 
 from mazebot.behaviours.action import timeout_port
-from mazebot.behaviours.mapping import centred_cm
-from mazebot.behaviours.motion import ByOdometry
+from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm
+from mazebot.behaviours.motion import ByOdometry, TurnInPlace
 from py_trees.common import Status
 
 from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, CellMap, CellPose, robot_side
@@ -41,9 +41,7 @@ class DriveCells(ByOdometry):
     ports = (
         In("cells", int, 1, doc="how many cells to drive", low=1),
         In("speed_cm_s", float, 20.0, "cm/s", "cruising speed", low=0.5),
-        In("front", str, "front", doc="sensor looking ahead", sensor=True),
-        In("left", str, "left", doc="sensor looking left", sensor=True),
-        In("right", str, "right", doc="sensor looking right", sensor=True),
+        *SENSOR_PORTS,
         Entry("map", CellMap, "the map: cell size, and the openings it passes"),
         Entry("pose", CellPose, "the pose, moved on when the drive ends"),
         timeout_port(30.0),
@@ -160,7 +158,7 @@ class DriveCells(ByOdometry):
             self.pose.offset_deg = heading - self.heading_ref
 
 
-class TurnTo(ByOdometry):
+class TurnTo(TurnInPlace):
     """Turn in place to a side or a compass heading, and square up to the grid.
 
     A side is left, right, back, or the `hand` side or the one away from it; the heading
@@ -205,13 +203,6 @@ class TurnTo(ByOdometry):
         if side == "back":
             return -2 if self.hand == "left" else 2
         return 1 if side == "left" else -1
-
-    def progress(self) -> float:
-        turned = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
-        return turned if self.target > 0 else -turned
-
-    def move(self, speed: float) -> None:
-        self.ctx.drive(0.0, speed)
 
     def terminate(self, new_status: Status) -> None:
         super().terminate(new_status)

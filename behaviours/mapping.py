@@ -28,6 +28,12 @@ from mazebot.context import RunContext
 from mazebot.node import Leaf
 from mazebot.ports import Entry, In
 
+SENSOR_PORTS = (
+    In("front", str, "front", doc="sensor looking ahead", sensor=True),
+    In("left", str, "left", doc="sensor looking left", sensor=True),
+    In("right", str, "right", doc="sensor looking right", sensor=True),
+)
+"""The three sensors a cell node reads, by the robot's names for them."""
 AGREE = 2 / 3
 """The share of readings that must agree on a wall or an opening."""
 
@@ -101,9 +107,7 @@ class SenseWalls(Action):
     until they do (up to three times as many, then the median decides)."""
 
     ports = (
-        In("front", str, "front", doc="sensor looking ahead", sensor=True),
-        In("left", str, "left", doc="sensor looking left", sensor=True),
-        In("right", str, "right", doc="sensor looking right", sensor=True),
+        *SENSOR_PORTS,
         In("samples", int, 5, doc="readings of each sensor", low=1),
         In("every_s", float, 0.1, "s", "time between readings: the sensors' update period", low=0),
         Entry("map", CellMap, "the map to write into"),

@@ -101,7 +101,18 @@ class DriveDistance(ByOdometry):
         self.ctx.drive(speed)
 
 
-class Turn(ByOdometry):
+class TurnInPlace(ByOdometry):
+    """Turns in place until the wheels say the robot has turned `target` degrees."""
+
+    def progress(self) -> float:
+        turned = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
+        return turned if self.target > 0 else -turned
+
+    def move(self, speed: float) -> None:
+        self.ctx.drive(0.0, speed)
+
+
+class Turn(TurnInPlace):
     """Turn in place by a signed angle by odometry; positive is left (the paper: 90 deg)."""
 
     ports = (
@@ -115,13 +126,6 @@ class Turn(ByOdometry):
     def initialise(self) -> None:
         super().initialise()
         self.target, self.cruise = self.angle_deg, self.speed_deg_s
-
-    def progress(self) -> float:
-        turned = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
-        return turned if self.target > 0 else -turned
-
-    def move(self, speed: float) -> None:
-        self.ctx.drive(0.0, speed)
 
     def terminate(self, new_status: Status) -> None:
         super().terminate(new_status)
