@@ -53,7 +53,7 @@ ultrasonic_model:
 # or slips.
 presets:
   paper:                       # the paper's two failures (Table 1: a sensor misread, an incomplete
-                               # turn); 100 trials: 63 % escape, docs/results.md
+                               # turn); 100 trials: 47 % escape, docs/results.md
     motor_model:
       turn_slip_probability: 0.055  # guess tuned to Table 1: chance that a turn is incomplete; the
                                     # paper's trials tried 2+4+6+6 = 18 turns and 1 was incomplete
