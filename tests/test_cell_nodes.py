@@ -16,11 +16,13 @@ import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import ClassVar
 
 import pytest
 from mazebot.backends.mock import MockRobot, parse_scenario
 from mazebot.behaviours.cell_motion import MEDIAN_LEAST
+from mazebot.behaviours.mapping import centred_cm
 from process import mazebot
 from py_trees.common import Status
 
@@ -842,3 +844,160 @@ trees:
     renamed = write(tmp_path, text.replace('      - StartMap: {size: 7x7, start: "6,6"}\n', ""))
     message = problems(renamed, registry)  # the last Keep reads {map}: nothing writes it
     assert "blackboard entry 'map' is read before any node writes it" in message
+
+
+# -- found by mutation testing of the cell nodes (mapping, cell_motion, map_conditions)
+
+
+def no_wall_cm(text: str) -> str:
+    """The tree with walls of no thickness: the paper robot's side sensors then read 10 cm
+    of their own cell's wall and the front one 11 cm, and the thresholds are whole numbers
+    (25 cm aside, 26 cm ahead), which a scripted reading can hit exactly."""
+    return text.replace("wall_cm: 1.2", "wall_cm: 0")
+
+
+def test_a_sensor_without_a_mount_reads_from_the_axle() -> None:
+    """A robot profile that gives no mount for a sensor: the sensor sits on the axle."""
+    ctx = SimpleNamespace(mounts={})
+    assert centred_cm(ctx, "front", 30.0, 1.2) == pytest.approx(14.4)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("sensor", "cm"), [("left", 25.0), ("right", 25.0), ("front", 26.0)])
+def test_a_reading_at_the_wall_threshold_is_an_opening(run_cells, kept, sensor, cm) -> None:
+    """The threshold is the first distance of an opening: a wall is nearer than it."""
+    readings = {"front": 11.0, "left": 10.0, "right": 10.0, sensor: cm}
+    run_cells(no_wall_cm(tree("SenseWalls", "Keep")), sensors(**readings))
+    direction = {"front": NORTH, "left": WEST, "right": EAST}[sensor]
+    assert kept[0].map.wall((2, 2), direction) is False
+
+
+def test_a_split_whose_median_is_the_threshold_is_decided_an_opening(run_cells, kept) -> None:
+    """Wall and open on alternate readings, the fifteenth at the threshold (25 cm): 7 walls,
+    8 openings, no 2/3 at any count; the median is the threshold itself, an opening."""
+    values = [5.0 if k % 2 == 0 else 40.0 for k in range(14)] + [25.0]
+    left = steps(*[(max(0.0, 0.1 * k - 0.025), cm) for k, cm in enumerate(values)])
+    run_cells(no_wall_cm(tree("SenseWalls", "Keep")), sensors(11.0, left, 10.0))
+    assert kept[0].time_s == pytest.approx(1.4)  # all fifteen readings were taken
+    assert kept[0].map.wall((2, 2), WEST) is False
+
+
+def test_a_truth_at_the_threshold_is_an_opening_so_an_opening_read_is_no_misread(
+    tmp_path, paper_robot, registry
+) -> None:
+    path = tmp_path / "cells.yaml"
+    path.write_text(no_wall_cm(tree("SenseWalls")), encoding="utf-8")
+    compiled = compile_tree(path, {}, paper_robot.sensor_names, registry)
+    data = load_text(sensors(11.0, 255, 10.0), "<scenario>")
+    robot = KnowsTheTruth(paper_robot, parse_scenario(data, "<scenario>", paper_robot.sensor_names))
+    robot.truth = {"front": 11.0, "left": 25.0, "right": 10.0}
+    Runner(compiled, robot, Kinematics.of(paper_robot), mounts=paper_robot.sensors).run()
+    assert robot.told == []
+
+
+def test_two_readings_of_three_are_agreement(run_cells, kept) -> None:
+    """With three samples, two walls and one opening are 2/3: a wall, and no more readings."""
+    left = steps((0, SIDE_WALL), (0.125, SIDE_OPEN))
+    run_cells(tree("SenseWalls: {samples: 3}", "Keep"), sensors(FRONT_WALL, left, SIDE_WALL))
+    assert kept[0].map.wall((2, 2), WEST) is True
+    assert kept[0].time_s == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize(
+    ("front_cm", "driven_cm"), [(FRONT_WALL + 18, 18.0), (FRONT_WALL + 42, 42.0)]
+)
+def test_drive_cells_trusts_the_last_cells_wall_up_to_almost_half_a_cell_off(
+    run_cells, kept, front_cm: float, driven_cm: float
+) -> None:
+    """The wall of the last cell 12 cm nearer or farther than the wheels say (less than half
+    a 30 cm cell) is still that wall: the drive stops by it."""
+    run = run_cells(tree("DriveCells", "Keep"), sensors(f"{{start_cm: {front_cm:g}}}"))
+    assert run.robot.odometry().distance_cm == pytest.approx(driven_cm, abs=0.5)
+    assert kept[0].pose.cell == (2, 3)
+
+
+@pytest.mark.parametrize("off_deg", [-0.5, -1.0])
+def test_turn_to_turns_away_an_error_of_a_degree_or_less(run_cells, kept, off_deg) -> None:
+    """Half a degree clockwise off the grid: TurnTo the present heading turns it back."""
+    run = run_cells(tree(f"Skew: {{deg: {off_deg}}}", "TurnTo: {to: north}", "Keep"))
+    assert succeeded(run)
+    assert angle(run.robot.pose()[2], -off_deg) == pytest.approx(0.0, abs=0.5)  # a tick
+    assert kept[0].pose.offset_deg == 0.0
+
+
+@pytest.mark.parametrize(
+    ("moves", "said"),
+    [
+        ([], "cell 2,2 entered 1 time"),
+        (["DriveCells", "TurnTo: {to: back}", "DriveCells"], "cell 2,2 entered 2 times"),
+        (["TurnTo: {to: back}"], "cell 2,2 entered heading south 0 times"),
+    ],
+)
+def test_visited_says_how_often_the_cell_was_entered(run_cells, moves, said) -> None:
+    """The reason a failed run gives names the count, in good English."""
+    same = ", same_heading: true" if "heading" in said else ""
+    run = run_cells(tree(*moves, f"Visited: {{side: here, times: 3{same}}}"), sensors())
+    assert not succeeded(run)
+    assert run.outcome.reason.endswith(f"at Visited: {said}"), run.outcome.reason
+
+
+def alternate(a: float, b: float, ticks: int = 80) -> str:
+    """A reading that is a, b, a, b ... on the runner's ticks (0.05 s apart)."""
+    return steps(*[(max(0.0, 0.05 * k - 0.025), a if k % 2 == 0 else b) for k in range(ticks)])
+
+
+@pytest.mark.parametrize(
+    ("cell_cm", "left", "first"),
+    [
+        # 30 cm cells, walls of no thickness: the left sensor reads 10 cm from the middle
+        (30, 13.0, 2),  # 3 cm off (NEAR_CM): the wall's, once a median has 3 readings
+        (30, 14.0, 5),  # 4 cm off: the wall's once 6 medians agree within 1 cm
+        (30, 17.0, 5),  # 7 cm off: still under a quarter cell
+        (30, 17.5, None),  # a quarter cell off: not this road's wall
+        (30, alternate(14.0, 15.0), 5),  # medians 1 cm apart: steady enough
+        # 12 cm cells: the side sensor reads 1 cm from the middle; near is a sixth of a cell
+        (12, 2.9, 2),  # 1.9 cm off: under 2 cm, near
+        (12, 3.5, 5),  # 2.5 cm off: not near, but steady
+    ],
+)
+def test_which_side_readings_drive_cells_steers_by(run_cells, cell_cm, left, first) -> None:
+    """A side reading near the distance of the wall from the road's middle is that wall's at
+    once; one farther off (up to a quarter cell) only when it holds steady; the robot steers
+    toward the middle (here left: the left wall is farther than from the middle) from then."""
+    text = no_wall_cm(tree("DriveCells")).replace("cell_cm: 30", f"cell_cm: {cell_cm}")
+    commands = moving(run_cells(text, sensors(255, left, 255)).robot)
+    straight = len(commands) if first is None else first
+    assert all(lw == rw for lw, rw in commands[:straight])
+    if first is not None:
+        assert commands[first][0] < commands[first][1]  # counter-clockwise: toward the left
+
+
+def test_the_front_wall_counts_only_in_the_last_three_quarters_of_a_cell(run_cells) -> None:
+    """The last cell's wall 14 cm nearer than the wheels say, seen from the start: the drive
+    cruises (48 cm/s, 2.4 cm a tick) until the wheels put it 3/4 cell (22.5 cm) from the end
+    of its two cells, however near the wall says the end is; then it slows and stops by it."""
+    front = f"{{start_cm: {FRONT_WALL + 60 - 14:g}}}"
+    run = run_cells(tree("DriveCells: {cells: 2, speed_cm_s: 48}"), sensors(front))
+    commands = moving(run.robot)
+    cruising = next(k for k, c in enumerate(commands) if c != commands[0])
+    assert cruising * 48 * 0.05 >= 60 - 22.5
+    assert run.robot.odometry().distance_cm == pytest.approx(46.0, abs=0.5)
+
+
+def test_a_front_reading_that_flickers_is_not_trusted(run_cells, kept) -> None:
+    """The wall of the last cell 5 cm nearer, its echo lost on every other tick: the front
+    never puts the wall at one place for five ticks, and the wheels decide."""
+    near = [FRONT_WALL + 25 - 1.0 * k for k in range(60)]  # 20 cm/s: 1 cm a tick
+    front = steps(
+        *[(max(0.0, 0.05 * k - 0.025), 255 if k % 2 else max(0.0, cm)) for k, cm in enumerate(near)]
+    )
+    run = run_cells(tree("DriveCells", "Keep"), sensors(front, SIDE_WALL, SIDE_WALL))
+    assert run.robot.odometry().distance_cm == pytest.approx(30.0, abs=0.5)
+    assert kept[0].pose.cell == (2, 3)
+
+
+def test_a_front_wall_half_a_cell_past_the_end_is_not_this_drives(run_cells) -> None:
+    """The wall half a cell (15 cm) farther than the wheels' end: as far from this cell's
+    wall as from the next's, so not trusted; the wheels decide (walls of no thickness: the
+    front sensor reads 11 cm of its own cell's wall)."""
+    run = run_cells(no_wall_cm(tree("DriveCells")), sensors("{start_cm: 56}"))
+    assert run.robot.odometry().distance_cm == pytest.approx(30.0, abs=0.5)
