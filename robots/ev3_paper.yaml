@@ -33,7 +33,7 @@ sensors:                  # EV3 ultrasonic sensors on inputs 1 to 3, on a frame 
 # documentation gives.
 motor_model:
   time_constant_s: 0.05        # guess: first-order lag of the EV3 speed regulator (settles in about 0.15 s)
-  tyre_friction: 0.8           # guess: rubber tyre on a wooden board; bounds the drive force (grip)
+  tyre_friction: 0.8           # guess: rubber tyre on a wooden board; bounds each tyre's grip, rolling and sideways
   turn_slip_probability: 0.0   # chance that one in-place turn slips; off by default
   turn_slip_fraction: 0.3      # guess: share of the turn's rotation lost when it slips
 

@@ -33,7 +33,7 @@ sensors:                  # distance sensors on a board over the axle, looking o
 # numbers where no better one is known.
 motor_model:
   time_constant_s: 0.05        # guess: first-order lag of the speed regulator, as the EV3's
-  tyre_friction: 0.8           # guess: rubber tyre on a painted contest floor; bounds the drive force (grip)
+  tyre_friction: 0.8           # guess: rubber tyre on a painted contest floor; bounds each tyre's grip, rolling and sideways
   turn_slip_probability: 0.0   # chance that one in-place turn slips; off by default
   turn_slip_fraction: 0.3      # guess: share of the turn's rotation lost when it slips
 
