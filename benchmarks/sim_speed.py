@@ -41,7 +41,7 @@ from mazebot.session import RunSettings, run
 
 ROOT = Path(__file__).resolve().parent.parent
 SETTINGS = RunSettings(tree=str(ROOT / "trees" / "hill_climb.yaml"), backend="sim")
-MAZE_SEED = 11  # the left hand escapes it in 75 cells (about 200 s simulated)
+MAZE_SEED = 11  # the left hand escapes it in 75 cells, about 4 minutes simulated
 
 
 @dataclass(frozen=True)
