@@ -26,6 +26,7 @@ import yaml
 
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
+from mazebot.maze_params import maze_params
 from mazebot.outcome import SUCCESSES, Outcome
 from mazebot.provenance import provenance
 from mazebot.registry import default_registry
@@ -231,7 +232,7 @@ def run_trials(
                 replace(base, maze=maze, seed=seed + i, trace=None),
                 _label(base, maze),
                 i + 1,
-                params,
+                params[maze],
             )
             for maze in mazes
             for i in range(n)
@@ -249,16 +250,20 @@ def check(
 ) -> dict[str, Any]:
     """Load every input as a trial would (robot, tree, backend, each maze) and raise
     MazebotError at the first file with mistakes, telling the mazes' warnings to `warn`;
-    the tree's resolved parameters."""
+    the tree's resolved parameters on each maze (which fills its maze parameters)."""
     registry = default_registry()
     profile = resolved_profile(base)
-    tree = compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
+    compile_tree(base.tree, base.overrides, profile.sensor_names, registry)
+    params: dict[str | None, dict[str, Any]] = {}
     for maze in mazes:  # a named maze also for backends that ignore it
-        check_maze(replace(base, maze=maze), profile, warn)
+        loaded = check_maze(replace(base, maze=maze), profile, warn)
+        filled = maze_params(loaded) if loaded else None
+        tree = compile_tree(base.tree, base.overrides, profile.sensor_names, registry, filled)
+        params[maze] = dict(tree.params)
     factory = registry.backend(base.backend)
     for maze in mazes:
         factory(backend_options(replace(base, maze=maze), profile)).close()
-    return dict(tree.params)
+    return params
 
 
 def _label(base: RunSettings, maze: str | None) -> str:

@@ -447,3 +447,20 @@ def test_json_trials_load_as_a_data_frame() -> None:
     frame = pandas.DataFrame(json.loads(to_json(CAUSED, summarise(CAUSED)))["trials"])
     assert list(frame["trial"]) == [r.trial for r in CAUSED]
     assert frame["cause"].tolist()[1:3] == [MISREAD, SLIP]
+
+
+def test_each_mazes_rows_carry_the_parameters_its_maze_filled_in(tmp_path: Path) -> None:
+    """A cell tree's maze parameters come from each trial's maze, so its rows (and their
+    replay commands' provenance) say that maze's size and goal, not the tree's defaults."""
+    small = tmp_path / "small.yaml"
+    small.write_text(
+        "cell_cm: 30\nstart: {heading: north}\ngoal: exit\nmap: |\n"
+        "  o---o   o\n  |       |\n  o   o---o\n  | S     |\n  o---o---o\n",
+        encoding="utf-8",
+    )
+    base = RunSettings(tree=str(ROOT / "trees" / "wall_follower.yaml"), backend="sim")
+    rows = run_trials(base, [str(small), PAPER_MAZE], n=1, seed=0, progress=False)
+    params = {Path(r.maze).name: r.provenance["params"] for r in rows}
+    assert params["small.yaml"]["maze_size"] == "2x2" and params["small.yaml"]["cell_cm"] == 30
+    assert params["paper.yaml"]["maze_size"] == "4x8" and params["paper.yaml"]["goal"] == "exit"
+    assert all(r.outcome == "escaped" for r in rows)
