@@ -247,7 +247,7 @@ def check(
     base: RunSettings,
     mazes: Sequence[str | None],
     warn: Callable[[str], None] | None = None,
-) -> dict[str, Any]:
+) -> dict[str | None, dict[str, Any]]:
     """Load every input as a trial would (robot, tree, backend, each maze) and raise
     MazebotError at the first file with mistakes, telling the mazes' warnings to `warn`;
     the tree's resolved parameters on each maze (which fills its maze parameters)."""
