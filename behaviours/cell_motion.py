@@ -10,8 +10,8 @@ reveal stays in the pose, and TurnTo turns it away.
 from __future__ import annotations
 
 import math
-import statistics
 from collections import deque
+from collections.abc import Sequence
 
 from mazebot.behaviours.action import timeout_port
 from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm
@@ -79,7 +79,7 @@ class DriveCells(ByOdometry):
             len(self.stops) == MEDIAN_OF and max(self.stops) - min(self.stops) <= FRONT_STEADY_CM
         )
         if near_end and steady:
-            stop_at = statistics.median(self.stops)
+            stop_at = median(self.stops)
             if abs(stop_at - self.target) < self.map.cell_cm / 2:  # the last cell's wall
                 return by_wheels + self.target - stop_at
         return by_wheels
@@ -89,8 +89,9 @@ class DriveCells(ByOdometry):
 
     def _steer(self) -> float:
         """Turn rate toward the road's middle and along it."""
-        travelled = self.ctx.kinematics.travelled_cm(*self.wheels_moved())
-        heading = self.ctx.kinematics.heading_change_deg(*self.wheels_moved())
+        moved = self.wheels_moved()
+        travelled = self.ctx.kinematics.travelled_cm(*moved)
+        heading = self.ctx.kinematics.heading_change_deg(*moved)
         offset = self._offset()
         if offset is not None:
             self.track.append((travelled, offset, heading))
@@ -123,15 +124,15 @@ class DriveCells(ByOdometry):
         farther off but steady (the robot off the middle, not two misreads in a row)."""
         recent, medians = self.recent[sensor], self.medians[sensor]
         recent.append(self.ctx.distance(sensor))
-        median = statistics.median(recent)
-        medians.append(median)
+        middle = median(recent)
+        medians.append(middle)
         if len(recent) < MEDIAN_LEAST:
             return None
-        off = abs(median - self.centred[sensor])
+        off = abs(middle - self.centred[sensor])
         if off <= min(NEAR_CM, self.map.cell_cm / 6):
-            return median
+            return middle
         steady = len(medians) == STEADY_TICKS and max(medians) - min(medians) <= STEADY_CM
-        return median if steady and off < self.map.cell_cm / 4 else None
+        return middle if steady and off < self.map.cell_cm / 4 else None
 
     def _learn_heading(self) -> None:
         """Fit the offset's change along the road: its slope is the true heading."""
@@ -212,3 +213,12 @@ class TurnTo(TurnInPlace):
         if self.quarters:
             self.pose.turn(self.quarters)
             self.ctx.stats.turns += 1
+
+
+def median(values: Sequence[float]) -> float:
+    """The median of a few readings (statistics.median, without its cost at every tick)."""
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    if len(ordered) % 2:
+        return ordered[middle]
+    return (ordered[middle - 1] + ordered[middle]) / 2

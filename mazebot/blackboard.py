@@ -21,6 +21,7 @@ class RunBlackboard:
 
     def __init__(self, keys: Iterable[str], initial: Mapping[str, Any] | None = None) -> None:
         self.namespace = f"/mazebot/run{next(_run_numbers)}"
+        self._prefix = self.namespace + "/"
         self.client = py_trees.blackboard.Client(name=self.namespace, namespace=self.namespace)
         self.keys = tuple(sorted(set(keys)))
         self.closed = False
@@ -30,18 +31,23 @@ class RunBlackboard:
             self.client.set(key, value)
 
     def get(self, key: str) -> Any:
-        return self.client.get(key)
+        """An entry's value: read from py_trees' storage, as the client would (it costs a
+        tenth of a tick of a cell-by-cell tree through the client); KeyError if none."""
+        value = py_trees.blackboard.Blackboard.storage.get(self._prefix + key, _MISSING)
+        if value is _MISSING:
+            return self.client.get(key)  # py_trees' own error for an entry with no value
+        return value
 
     def set(self, key: str, value: Any) -> None:
         self.client.set(key, value, overwrite=True)
 
     def exists(self, key: str) -> bool:
-        return self.client.exists(key)
+        return self._prefix + key in py_trees.blackboard.Blackboard.storage
 
     def snapshot(self) -> dict[str, Any]:
         """Every entry that has a value, for the trace: read from py_trees' storage at once,
         since through the client each read costs what a tick of a small tree does."""
-        storage, prefix = py_trees.blackboard.Blackboard.storage, self.namespace + "/"
+        storage, prefix = py_trees.blackboard.Blackboard.storage, self._prefix
         found = ((key, storage.get(prefix + key, _MISSING)) for key in self.keys)
         return {key: value for key, value in found if value is not _MISSING}
 
