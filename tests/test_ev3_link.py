@@ -302,6 +302,13 @@ def wait_for_stop(brick: FakeBrick, port: str = "outB") -> float:
     return time.monotonic()
 
 
+def wait_for_brakes(brick: FakeBrick) -> None:
+    """Until `stop` is seen on every motor: the server brakes them one after another, and a
+    busy machine may run the test between the two."""
+    for port in brick.motors:
+        wait_for_stop(brick, port)
+
+
 @pytest.fixture
 def brick_server(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[tuple[int, FakeBrick]]:
     """backends/ev3/brick_server.py with --quiet-s from the test's parameter, on the paper's
@@ -311,7 +318,7 @@ def brick_server(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[tup
     try:
         brick = FakeBrick.paper(tmp_path / "class", STILL)
         point_server_at(port, brick.root)
-        wait_for_stop(brick)
+        wait_for_brakes(brick)
         brick.step()
         yield port, brick
     finally:
@@ -333,6 +340,7 @@ def test_the_brick_server_brakes_when_the_pc_goes_quiet(
     brick.step()
     assert brick.motors["outB"].running
     assert wait_for_stop(brick) - before >= 0.99  # 1 s of quiet (less its timer's rounding)
+    wait_for_brakes(brick)
     brick.step()
     assert braked(brick)
     robot.set_wheel_speeds(200.0, 200.0)  # a request: the motors run again
@@ -352,7 +360,7 @@ def test_the_brick_server_brakes_when_the_pc_goes_away(
     brick.step()
     assert robot.link is not None and brick.motors["outC"].running
     robot.link.close()  # as when mazebot is killed: the socket closes
-    wait_for_stop(brick, "outC")  # within BRAKES_WITHIN_S: long before 600 s of quiet
+    wait_for_brakes(brick)  # within BRAKES_WITHIN_S: long before 600 s of quiet
     brick.step()
     assert braked(brick)
 
