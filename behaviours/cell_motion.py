@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Sequence
 
 from mazebot.behaviours.action import timeout_port
-from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm
+from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm, median
 from mazebot.behaviours.motion import ByOdometry, TurnInPlace
 from py_trees.common import Status
 
@@ -213,12 +212,3 @@ class TurnTo(TurnInPlace):
         if self.quarters:
             self.pose.turn(self.quarters)
             self.ctx.stats.turns += 1
-
-
-def median(values: Sequence[float]) -> float:
-    """The median of a few readings (statistics.median, without its cost at every tick)."""
-    ordered = sorted(values)
-    middle = len(ordered) // 2
-    if len(ordered) % 2:
-        return ordered[middle]
-    return (ordered[middle - 1] + ordered[middle]) / 2

@@ -9,7 +9,7 @@ into the map.
 from __future__ import annotations
 
 import math
-import statistics
+from collections.abc import Sequence
 from typing import Any
 
 from mazebot.behaviours.action import Action, timeout_port
@@ -127,6 +127,11 @@ class SenseWalls(Action):
         self.sides = {"front": self.front, "left": self.left, "right": self.right}
         self.readings: dict[str, list[float]] = {side: [] for side in self.sides}
         self.truths: dict[str, list[float]] = {side: [] for side in self.sides}
+        cell, wall = self.map.cell_cm, self.map.wall_cm
+        self.thresholds = {  # halfway from this cell's wall to the next one along the look
+            side: centred_cm(self.ctx, sensor, cell, wall) + cell / 2
+            for side, sensor in self.sides.items()
+        }
         self.last_s: float | None = None
         self.ctx.stop()
 
@@ -142,13 +147,13 @@ class SenseWalls(Action):
         if taken < self.samples:
             return Status.RUNNING
         verdicts = {
-            side: _verdict(self.readings[side], self._threshold(side)) for side in self.sides
+            side: _verdict(self.readings[side], self.thresholds[side]) for side in self.sides
         }
         if None in verdicts.values() and taken < 3 * self.samples:
             return Status.RUNNING
         for side, wall in verdicts.items():
             if wall is None:  # still split: the median decides
-                wall = statistics.median(self.readings[side]) < self._threshold(side)
+                wall = median(self.readings[side]) < self.thresholds[side]
             self.map.set_wall(self.pose.cell, self.pose.direction(side), wall)
             self._tell_misread(side, wall)
         return Status.SUCCESS
@@ -156,15 +161,10 @@ class SenseWalls(Action):
     def _tell_misread(self, side: str, wall: bool) -> None:
         """If the true distances would have given the other answer, tell the backend."""
         truths = self.truths[side]
-        true_wall = statistics.median(truths) < self._threshold(side)
+        true_wall = median(truths) < self.thresholds[side]
         if true_wall != wall:
-            read = statistics.median(self.readings[side])
-            self.ctx.robot.misled(self.sides[side], read, statistics.median(truths), self.name)
-
-    def _threshold(self, side: str) -> float:
-        """Halfway between the wall of this cell and the next one along the sensor's look."""
-        near = centred_cm(self.ctx, self.sides[side], self.map.cell_cm, self.map.wall_cm)
-        return near + self.map.cell_cm / 2
+            read = median(self.readings[side])
+            self.ctx.robot.misled(self.sides[side], read, median(truths), self.name)
 
 
 def _verdict(readings: list[float], threshold: float) -> bool | None:
@@ -175,3 +175,12 @@ def _verdict(readings: list[float], threshold: float) -> bool | None:
     if len(readings) - walls >= AGREE * len(readings):
         return False
     return None
+
+
+def median(values: Sequence[float]) -> float:
+    """The median of a few readings (statistics.median, without its cost at every tick)."""
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    if len(ordered) % 2:
+        return ordered[middle]
+    return (ordered[middle - 1] + ordered[middle]) / 2
