@@ -1,6 +1,8 @@
 """A bare simulation for the benchmarks: the paper's tree in plain py_trees with trivial
 leaves, and the same physics and ray casts done with pymunk directly, without mazebot's
-layers (no runner, context, ports, motor or sensor models, referee or trace)."""
+layers (no runner, context, ports, motor or sensor models, referee or trace). It steps,
+casts and sets the wheels' grounds through the same direct chipmunk calls as the simulator
+(backends/sim/chipmunk.py), so mazebot/bare measures mazebot's layers, not pymunk's."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ import py_trees
 import pymunk
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
+
+from mazebot.backends.sim.chipmunk import RayCaster, angle_setter, stepper, velocity_setter
 
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze
@@ -179,7 +183,9 @@ class BareSim:
         self.speed = [0.0, 0.0]
         self.wheels = [0.0, 0.0]
         self.dt, self.sense_every, self.steps = dt, sense_every, 0
-        self.filter = pymunk.ShapeFilter(mask=1)
+        self.cast = RayCaster(self.space, pymunk.ShapeFilter(mask=1)).first
+        self.space_step = stepper(self.space)
+        self.set_grounds = [(angle_setter(g), velocity_setter(g)) for g in self.grounds]
 
     # the four calls the trivial leaves make
     def distance_cm(self, name: str) -> float:
@@ -205,11 +211,11 @@ class BareSim:
             self.wheels[i] += self.speed[i] * self.dt
         angle = self.body.angle
         cos, sin = math.cos(angle), math.sin(angle)
-        for ground, speed in zip(self.grounds, self.speed, strict=True):
+        for (set_angle, set_velocity), speed in zip(self.set_grounds, self.speed, strict=True):
             v = self.kin.distance_cm(speed)
-            ground.angle = angle
-            ground.velocity = (v * cos, v * sin)
-        self.space.step(self.dt)
+            set_angle(angle)
+            set_velocity((v * cos, v * sin))
+        self.space_step(self.dt)
         self.steps += 1
         if self.steps % self.sense_every == 0:
             self.sense()
@@ -224,9 +230,9 @@ class BareSim:
             for offset in self.offsets:
                 a = angle + math.radians(m.heading_deg) + offset
                 end = (ox + 250 * math.cos(a), oy + 250 * math.sin(a))
-                hit = self.space.segment_query_first((ox, oy), end, 0.0, self.filter)
+                hit = self.cast((ox, oy), end)
                 if hit is not None:
-                    nearest = min(nearest, hit.alpha * 250)
+                    nearest = min(nearest, hit[0] * 250)
             self.readings[m.name] = nearest
 
 

@@ -18,6 +18,7 @@ import random
 from dataclasses import replace
 
 from mazebot.backends.sim.body import RobotBody
+from mazebot.backends.sim.chipmunk import stepper
 from mazebot.backends.sim.motors import Drive
 from mazebot.backends.sim.referee import INCOMPLETE_TURN, SENSOR_MISREAD, Referee, Rules
 from mazebot.backends.sim.turns import TurnWatch
@@ -76,6 +77,7 @@ class SimRobot:
         self._misled: dict[str, int] = {}  # per sensor, the misread already recorded
         self._sense_every = _every(profile.ultrasonic_model.update_period_s, physics_dt)
         self._judge_every = _every(self.referee.rules.sample_period_s, physics_dt)
+        self._step = stepper(self.space)  # the space is complete: nothing is added from here on
         self.steps = 0
         self._verdict: Verdict | None = None
         self._sense()
@@ -127,7 +129,7 @@ class SimRobot:
 
     def advance(self, until_s: float) -> None:
         target = math.ceil(until_s / self.dt - 1e-9)
-        drive_step, body_drive, space_step = self.drive.step, self.body.drive, self.space.step
+        drive_step, body_drive, space_step = self.drive.step, self.body.drive, self._step
         dt, sense_every, judge_every = self.dt, self._sense_every, self._judge_every
         steps = self.steps
         while steps < target:

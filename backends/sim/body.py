@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
-from typing import Any
 
 import pymunk
+from mazebot.backends.sim.chipmunk import angle_getter, angle_setter, velocity_setter
 from mazebot.backends.sim.world import ROBOT_CATEGORY
 
 from mazebot.errors import MazebotError, Problem
@@ -35,20 +34,6 @@ G_CM_S2 = 981.0
 ROBOT_FRICTION = 0.3  # guess: plastic bumper on wood
 
 
-def _setter(prop: Any) -> Callable[[pymunk.Body, Any], None]:
-    """A pymunk Body property's setter, to call without `body.attr = value`.
-
-    pymunk routes every attribute assignment on a Body through a Python `__setattr__` (a
-    typing helper) before the property; calling the setter itself does the same and skips
-    that detour, which counts when it happens in every physics step.
-    """
-    assert isinstance(prop, property) and prop.fset is not None
-    return prop.fset
-
-
-_set_velocity = _setter(pymunk.Body.velocity)
-_set_angle = _setter(pymunk.Body.angle)
-_get_angle: Callable[[pymunk.Body], float] = pymunk.Body.angle.fget  # type: ignore[attr-defined]
 ANGLE_EPS = 1e-9  # rad: a heading change below it keeps the grounds' axes (1e-7 deg)
 
 
@@ -135,6 +120,10 @@ class RobotBody:
         space.add(self.body, self.shape, *self.grounds)
         space.add(*_tyres(self.grounds, self.body, grip, profile.track_width_cm))
         self._cm_per_deg = Kinematics.of(profile).cm_per_wheel_deg  # as the behaviours use
+        self._angle = angle_getter(self.body)
+        self._set_grounds = tuple(
+            (angle_setter(ground), velocity_setter(ground)) for ground in self.grounds
+        )
         self._driven = (math.nan, math.nan, math.nan)  # forward, spin, angle last applied
 
     def drive(self, forward_deg_s: float, spin_deg_s: float) -> None:
@@ -142,20 +131,20 @@ class RobotBody:
 
         Skipped when nothing changed since the last step (the usual case on a straight).
         """
-        angle = _get_angle(self.body)
+        angle = self._angle()
         forward, spin, last = self._driven
         if forward == forward_deg_s and spin == spin_deg_s and abs(angle - last) < ANGLE_EPS:
             return
         self._driven = (forward_deg_s, spin_deg_s, angle)
         k = self._cm_per_deg
         cos, sin = math.cos(angle), math.sin(angle)
-        left, right = self.grounds
+        (left_angle, left_velocity), (right_angle, right_velocity) = self._set_grounds
         speed = (forward_deg_s - spin_deg_s) * k
-        _set_angle(left, angle)
-        _set_velocity(left, (speed * cos, speed * sin))
+        left_angle(angle)
+        left_velocity((speed * cos, speed * sin))
         speed = (forward_deg_s + spin_deg_s) * k
-        _set_angle(right, angle)
-        _set_velocity(right, (speed * cos, speed * sin))
+        right_angle(angle)
+        right_velocity((speed * cos, speed * sin))
 
     def pose(self) -> tuple[float, float, float]:
         """Axle midpoint (cm) and heading (deg CCW from east, in [-180, 180))."""

@@ -17,6 +17,7 @@ import math
 import random
 
 import pymunk
+from mazebot.backends.sim.chipmunk import RayCaster
 from mazebot.backends.sim.world import WALLS_ONLY
 
 from mazebot.profile import SensorMount, UltrasonicModel
@@ -36,6 +37,7 @@ class Ultrasonic:
         self.mount = mount
         self.model = model
         self.space = space
+        self._cast = RayCaster(space, WALLS_ONLY).first
         self.rng = rng
         n = model.rays
         offsets = [0.0] if n == 1 else [model.cone_deg * (i / (n - 1) - 0.5) for i in range(n)]
@@ -55,15 +57,13 @@ class Ultrasonic:
         nearest: float | None = None
         for dx, dy in self.rays:
             wx, wy = c * dx - s * dy, s * dx + c * dy
-            hit = self.space.segment_query_first(
-                (ox, oy), (ox + wx * reach, oy + wy * reach), 0.0, WALLS_ONLY
-            )
+            hit = self._cast((ox, oy), (ox + wx * reach, oy + wy * reach))
             if hit is None:
                 continue
-            normal = hit.normal
-            if abs(wx * normal.x + wy * normal.y) < self._min_cos_incidence:
+            alpha, nx, ny = hit
+            if abs(wx * nx + wy * ny) < self._min_cos_incidence:
                 continue  # specular reflection: the sound never comes back
-            distance = hit.alpha * reach
+            distance = alpha * reach
             if nearest is None or distance < nearest:
                 nearest = distance
         return nearest
