@@ -162,6 +162,8 @@ class SimRobot:
             "slipped_turns": self.drive.slipped_turns,
             "misreads": {name: sensor.misreads for name, sensor in self.sensors.items()},
             "route_turns": self.referee.route_turns,
+            "path_cells": self.referee.path_cells,
+            "route_cells": self.referee.route_cells,
         }
         return replace(verdict, details={**verdict.details, **causes})
 

@@ -108,6 +108,7 @@ class Referee:
         self.corners = route_corners(self.route)  # the route of `maze.route_corners()`
         self.progress = 0  # the highest route index entered
         self.seen: set[Cell] = set()  # the cells entered
+        self.path_cells = 0  # cells entered one after another: the path's length in cells
         unsolvable = not self.route and bool(maze.goal_cells or maze.exits)
         self._reachable = len(maze.reachable_cells()) if unsolvable else 0
         self.faults: list[dict[str, Any]] = []
@@ -117,6 +118,11 @@ class Referee:
     def route_turns(self) -> int:
         """How many corners the route has: the turns a faultless run makes."""
         return len(self.corners)
+
+    @property
+    def route_cells(self) -> int:
+        """The shortest path's length in cells: the cells it enters after the start."""
+        return max(0, len(self.route) - 1)
 
     def route_turn(self) -> int:
         """The route turn the robot is at: 1 + the corners before its progress."""
@@ -182,6 +188,7 @@ class Referee:
         if cell is None:
             return None
         self.progress = max(self.progress, self._route_index.get(cell, 0))
+        self.path_cells += bool(self.seen)  # not the start cell, the first one entered
         self.seen.add(cell)
         if self._reachable and len(self.seen) >= self._reachable:
             return self._end(
