@@ -11,10 +11,9 @@ from typing import Any
 
 import py_trees
 import pymunk
+from mazebot.backends.sim.chipmunk import RayCaster, angle_setter, stepper, velocity_setter
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
-
-from mazebot.backends.sim.chipmunk import RayCaster, angle_setter, stepper, velocity_setter
 
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze
