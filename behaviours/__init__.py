@@ -7,6 +7,7 @@ from mazebot.behaviours.cell_motion import DriveCells, TurnTo
 from mazebot.behaviours.map_conditions import AtGoal, TurnCount, Visited, WallAt
 from mazebot.behaviours.mapping import SenseWalls, StartMap
 from mazebot.behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
+from mazebot.behaviours.passages import MarkPassage, Marks
 from mazebot.behaviours.sensing import (
     OutOfMaze,
     ReadSensor,
@@ -33,6 +34,8 @@ NODES = (
     AtGoal,
     Visited,
     TurnCount,
+    MarkPassage,
+    Marks,
 )
 
 __all__ = ["NODES", *(node.__name__ for node in NODES)]

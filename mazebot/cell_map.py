@@ -149,6 +149,18 @@ class CellMap:
         key = (pose.cell, pose.heading)
         self.arrivals[key] = self.arrivals.get(key, 0) + 1
 
+    def marks_at(self, cell: Cell, direction: int) -> int:
+        """How many times the passage on one side of a cell has been marked (Trémaux)."""
+        return self.marks.get(_edge(cell, direction), 0)
+
+    def mark(self, cell: Cell, direction: int) -> int:
+        """Mark the passage on one side of a cell once more, seen from either cell; its
+        marks now."""
+        edge = _edge(cell, direction)
+        self.marks[edge] = self.marks.get(edge, 0) + 1
+        self.changes += 1
+        return self.marks[edge]
+
     def record(self, pose: CellPose | None) -> dict[str, Any]:
         """The map as a trace record: known walls and openings as [col, row, direction]."""
         return {
