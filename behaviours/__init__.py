@@ -4,6 +4,7 @@
 """
 
 from mazebot.behaviours.cell_motion import DriveCells, TurnTo
+from mazebot.behaviours.flood import AtTarget, Downhill, DownhillCells, Flood, PathProven
 from mazebot.behaviours.map_conditions import AtGoal, TurnCount, Visited, WallAt
 from mazebot.behaviours.mapping import SenseWalls, StartMap
 from mazebot.behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
@@ -34,6 +35,11 @@ NODES = (
     AtGoal,
     Visited,
     TurnCount,
+    Flood,
+    AtTarget,
+    Downhill,
+    PathProven,
+    DownhillCells,
     MarkPassage,
     Marks,
 )

@@ -1,0 +1,188 @@
+"""Flood fill's nodes: the flood (one computation, as a planner is in Nav2) and the
+conditions and counts a tree chooses its moves by.
+
+`Flood` writes the distances of every cell to a target (the goal cells, or the start) into
+a blackboard entry; `Downhill` says whether the neighbour on a side is one step closer
+through an opening; `AtTarget` whether the robot is in a target cell; `PathProven` whether
+the map already holds a shortest path; `DownhillCells` counts the cells straight ahead that
+go downhill one after another, for one long drive of a speed run.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from mazebot.cell_map import EXIT, STEPS, CellMap, CellPose, parse_cell, parse_goal
+from mazebot.flood import Distances, flood, passable, proven
+from mazebot.maze_grid import Cell
+from mazebot.node import Leaf
+from mazebot.ports import Entry, In, KeyRef, Out
+
+_MAP = Entry("map", CellMap, "the robot's map")
+_POSE = Entry("pose", CellPose, "where the robot is")
+_DISTANCES = Entry("distances", Distances, "a flood's distances to its target")
+_TARGET_DOC = "centre, or cells 'COL,ROW COL,ROW'"
+
+
+def check_target(text: str) -> None:
+    """What a `target` port takes: centre, or cells 'COL,ROW COL,ROW ...' (not an exit: a
+    flood needs cells to flow from)."""
+    if parse_goal(text) == EXIT:
+        raise ValueError("expected centre or cells such as '7,7 7,8'; a flood needs goal cells")
+
+
+def target_cells(text: str, maze_map: CellMap) -> frozenset[Cell]:
+    """The cells a `target` port names, in the map's maze."""
+    goal = parse_goal(text, (maze_map.cols, maze_map.rows))
+    return frozenset() if goal == EXIT else frozenset(goal)
+
+
+def downhill(distances: Distances, maze_map: CellMap, cell: Cell, direction: int) -> bool:
+    """Whether the step from `cell` toward `direction` is open (or unknown, for a flood that
+    counts unknown walls open) and comes one cell closer to the target."""
+    here = distances.of(cell)
+    if not here or not passable(maze_map, cell, direction, distances.unknown_open):
+        return False
+    dx, dy = STEPS[direction]
+    return distances.of((cell[0] + dx, cell[1] + dy)) == here - 1
+
+
+def _status(ok: bool) -> Status:
+    return Status.SUCCESS if ok else Status.FAILURE
+
+
+class Flood(Leaf):
+    """Flood the map from target cells: every cell's distance to them, in cells.
+
+    Unknown walls count as open (`unknown: open`, to explore by) or as walls (`unknown:
+    wall`, the known paths a speed run takes). It floods again only when the map's walls
+    have changed since its last flood, so a tree may run it at every cell."""
+
+    ports = (
+        In("target", str, "centre", doc=_TARGET_DOC, form=check_target),
+        In("unknown", str, "open", doc="what an unseen wall counts as", choices=("open", "wall")),
+        _MAP,
+        Entry("distances", Distances, "the distances it writes", "out"),
+    )
+    target: str
+    unknown: str
+    map: CellMap
+
+    def __init__(self, name: str, values: dict[str, Any]) -> None:
+        super().__init__(name, values)
+        self._flooded: tuple[object, ...] = ()  # what the last flood was of
+        self._distances: Distances | None = None
+
+    def update(self) -> Status:
+        known = self.map.walls
+        seen = (id(self.map), self.target, self.unknown, len(known), sum(known.values()))
+        if self._distances is None or seen != self._flooded:
+            targets = target_cells(self.target, self.map)
+            self._distances = flood(self.map, targets, self.unknown == "open")
+            self._flooded = seen
+        self.write("distances", self._distances)
+        self.feedback_message = f"{len(self._distances.cells)} cells reach the target"
+        return Status.SUCCESS
+
+
+class AtTarget(Leaf):
+    """Succeed when the robot's cell is one of the flood's target cells."""
+
+    category = "condition"
+    ports = (_DISTANCES, _POSE)
+    distances: Distances
+    pose: CellPose
+
+    def update(self) -> Status:
+        return _status(self.pose.cell in self.distances.targets)
+
+
+class Downhill(Leaf):
+    """Succeed when the neighbour on a side is open and one step closer to the target.
+
+    An unknown wall counts as open where the flood counts it so (`unknown: open`)."""
+
+    category = "condition"
+    ports = (
+        In(
+            "side",
+            str,
+            doc="front, left, right or back",
+            choices=("front", "left", "right", "back"),
+        ),
+        _DISTANCES,
+        _MAP,
+        _POSE,
+    )
+    side: str
+    distances: Distances
+    map: CellMap
+    pose: CellPose
+
+    def update(self) -> Status:
+        direction = self.pose.direction(self.side)
+        return _status(downhill(self.distances, self.map, self.pose.cell, direction))
+
+
+class PathProven(Leaf):
+    """Succeed when the map holds a shortest path from `start` to `goal`.
+
+    No unknown wall could open a shorter one: the flood over known openings reaches the
+    start as soon as the one with unknown walls open. Worked out again when walls change."""
+
+    category = "condition"
+    ports = (
+        In("start", str, "0,0", doc="the start cell COL,ROW", form=parse_cell),
+        In("goal", str, "centre", doc=_TARGET_DOC, form=check_target),
+        _MAP,
+    )
+    start: str
+    goal: str
+    map: CellMap
+
+    def __init__(self, name: str, values: dict[str, Any]) -> None:
+        super().__init__(name, values)
+        self._checked: tuple[object, ...] = ()
+        self._proven = False
+
+    def update(self) -> Status:
+        known = self.map.walls
+        seen = (id(self.map), len(known), sum(known.values()))
+        if seen != self._checked:
+            goal = target_cells(self.goal, self.map)
+            self._proven = proven(self.map, parse_cell(self.start), goal)
+            self._checked = seen
+        return _status(self._proven)
+
+
+class DownhillCells(Leaf):
+    """Count the cells straight ahead that go downhill one after another, into an entry.
+
+    The count is how far one drive may go on a speed run; fails when the front is not
+    downhill."""
+
+    ports = (
+        In("most", int, 16, doc="count at most this many", low=1),
+        _DISTANCES,
+        _MAP,
+        _POSE,
+        Out("cells", int, doc="the entry the count goes to", default=KeyRef("run_cells")),
+    )
+    most: int
+    distances: Distances
+    map: CellMap
+    pose: CellPose
+
+    def update(self) -> Status:
+        cell, direction = self.pose.cell, self.pose.heading
+        dx, dy = STEPS[direction]
+        count = 0
+        while count < self.most and downhill(self.distances, self.map, cell, direction):
+            cell = (cell[0] + dx, cell[1] + dy)
+            count += 1
+        self.feedback_message = f"{count} cells straight ahead"
+        if count:
+            self.write("cells", count)
+        return _status(count > 0)
