@@ -63,8 +63,8 @@ def test_the_backtracking_tree_escapes_both_mazes(capsys, maze) -> None:
     assert outcome["outcome"] == "escaped", outcome["reason"]
 
 
-def test_the_backtracking_tree_reuses_the_paper_trees_subtrees_by_include() -> None:
+def test_the_backtracking_tree_shares_tremauxs_marking_subtrees_by_include() -> None:
     tree = compile_tree(BACKTRACK)
-    for name in ("ApproachWall", "TurnTowardLarger"):
-        assert tree.source.trees[name].mark.file.endswith("hill_climb.yaml")
-    assert "ApproachWall:" not in Path(BACKTRACK).read_text()
+    for name in ("MarkedCells", "BackFromOldCell", "TurnIfMarksBelow", "Retrace"):
+        assert tree.source.trees[name].mark.file.endswith("lib/passages.yaml")
+    assert "MarkedCells:" not in Path(BACKTRACK).read_text()

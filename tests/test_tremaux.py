@@ -7,44 +7,34 @@ twice, and on the dead-end and T-junction mazes.
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from marked_runs import (
+    MAZES,
+    NAMES,
+    TREES,
+    KeepMap,
+    goal_outcome,
+    keeping,
+    keeping_registry,
+    marks_problems,
+    run_tree,
+    write_mazes,
+)
 from mazebot.behaviours.passages import MarkPassage, Marks
 from py_trees.common import Status
 
 from mazebot.cell_map import STEPS, CellMap, CellPose
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
-from mazebot.generate import generate
-from mazebot.maze import load_maze
-from mazebot.maze_writer import to_yaml
 from mazebot.node import Leaf
-from mazebot.node_type import NodeType
-from mazebot.outcome import Outcome
-from mazebot.ports import Entry
-from mazebot.registry import Registry, discover
-from mazebot.session import run
-from mazebot.settings import RunSettings
+from mazebot.registry import Registry
 
-ROOT = Path(__file__).resolve().parent.parent
-TREES = ROOT / "trees"
-ROBOT = str(ROOT / "robots" / "ev3_paper.yaml")
 NORTH, WEST, SOUTH, EAST = 1, 2, 3, 0
-
-# (cols, rows, algorithm, braid %, goal, seed): perfect mazes to the exit in the north wall
-# of the north-east cell, and braided ones (loops) to the centre room.
-GENERATED = [
-    (5, 5, "backtracker", 0, "exit", 1),
-    (6, 6, "prims", 0, "exit", 2),
-    (6, 6, "backtracker", 30, "centre", 1),
-    (6, 6, "kruskal", 30, "centre", 3),
-]
-NAMES = [f"{a}_{c}x{r}_braid{b}_{g}_{s}" for c, r, a, b, g, s in GENERATED]
 
 
 def node(kind: type[Leaf], cell_map: CellMap, pose: CellPose, **values: Any) -> Leaf:
@@ -166,76 +156,12 @@ def test_bad_ports_of_the_marking_nodes_are_load_time_errors(
 
 @pytest.fixture(scope="module")
 def mazes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    folder = tmp_path_factory.mktemp("tremaux_mazes")
-    files = {}
-    for name, (cols, rows, algorithm, braid, goal, seed) in zip(NAMES, GENERATED, strict=True):
-        maze = generate(cols, rows, algorithm, braid_pct=braid, goal=goal, seed=seed)
-        files[name] = folder / f"{name}.yaml"
-        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
-    return files
-
-
-class KeepMap(Leaf):
-    """Hold on to the run's map (the object itself: at the end of the run it has every mark;
-    a test node)."""
-
-    category = "condition"
-    ports = (Entry("map", CellMap, "the map"),)
-    kept: ClassVar[list[CellMap]] = []
-    map: CellMap
-
-    def update(self) -> Status:
-        KeepMap.kept[:] = [self.map]
-        return Status.SUCCESS
+    return write_mazes(tmp_path_factory.mktemp("tremaux_mazes"))
 
 
 @pytest.fixture(scope="module")
 def registry() -> Registry:
-    found = discover()
-    found.add(NodeType.leaf(KeepMap, origin="tests:KeepMap"))
-    return found
-
-
-def run_tree(tree: Path, maze: Path, registry: Registry | None = None, **options: Any) -> Outcome:
-    """One run of `mazebot run TREE --maze MAZE` with the paper's robot, in this process."""
-    settings = RunSettings(tree=str(tree), maze=str(maze), robot=ROBOT, **options)
-    return run(settings, registry=registry)
-
-
-def keeping(tmp_path: Path, tree: str, move: str) -> Path:
-    """`tree` with its move `move` run after a KeepMap, which hands the test the map."""
-    path = tmp_path / f"keeping_{tree}"
-    path.write_text(
-        textwrap.dedent(
-            f"""\
-            include: [{TREES / tree}]
-            params:
-              move: KeepThenMove
-            main: Main
-            trees:
-              Main:
-                Sequence:
-                  - SubTree: {{id: StartCells, _autoremap: true}}
-                  - SubTree: {{id: MarkedCells, _autoremap: true}}
-              KeepThenMove:
-                Sequence:
-                  - KeepMap
-                  - SubTree: {{id: {move}, _autoremap: true}}
-            """
-        ),
-        encoding="utf-8",
-    )
-    return path
-
-
-def true_passage(maze_file: Path, cell: tuple[int, int], direction: int) -> bool:
-    """Whether the maze has an opening on one side of a cell (its exit included)."""
-    maze = load_maze(maze_file)
-    beyond = (cell[0] + STEPS[direction][0], cell[1] + STEPS[direction][1])
-    inside = [c for c in (cell, beyond) if 0 <= c[0] < maze.cols and 0 <= c[1] < maze.rows]
-    if len(inside) == 2:
-        return beyond in maze.open_neighbours(*cell)
-    return (cell, direction) == ((maze.cols - 1, maze.rows - 1), NORTH)
+    return keeping_registry()
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -246,17 +172,14 @@ def test_tremaux_gets_out_of_small_mazes_crossing_no_passage_more_than_twice(
     KeepMap.kept.clear()
     tree = keeping(tmp_path, "tremaux.yaml", "TremauxMove")
     outcome = run_tree(tree, mazes[name], registry, overrides={"hand": hand})
-    goal = "escaped" if "_exit_" in name else "reached_goal"
-    assert (outcome.outcome, outcome.judged_by) == (goal, "referee"), outcome.reason
+    assert (outcome.outcome, outcome.judged_by) == (goal_outcome(name), "referee"), outcome.reason
     assert outcome.details["faults"] == []
     (cell_map,) = KeepMap.kept
-    assert cell_map.marks and max(cell_map.marks.values()) <= 2
-    assert all(true_passage(mazes[name], c, d) for (c, d) in cell_map.marks)
-    # every passage crossed is marked once a crossing: the run's path, less the start cell
-    assert sum(cell_map.marks.values()) == outcome.details["path_cells"]
+    assert cell_map.marks
+    assert marks_problems(cell_map, mazes[name], outcome.details["path_cells"]) == []
 
 
 @pytest.mark.parametrize("maze", ["dead_end.yaml", "t_junction.yaml", "paper.yaml"])
 def test_tremaux_escapes_the_hill_climbers_mazes(maze: str) -> None:
-    outcome = run_tree(TREES / "tremaux.yaml", ROOT / "mazes" / maze)
+    outcome = run_tree(TREES / "tremaux.yaml", MAZES / maze)
     assert (outcome.outcome, outcome.judged_by) == ("escaped", "referee"), outcome.reason

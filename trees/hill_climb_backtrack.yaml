@@ -1,51 +1,35 @@
-# The paper's hill climber with backtracking, for mazes with dead ends (the paper's
-# conclusion asks for it). It climbs as in hill_climb.yaml; at a wall where the front,
-# the left and the right all read short it is in a dead end: it turns around, drives back
-# until a side opens up (the junction it came through), lines up with that side road and
-# takes it: the branch it did not take. Built from hill_climb.yaml's subtrees, with the
-# library's existing nodes only.
-description: Hill climbing with backtracking out of dead ends.
+# The paper's hill climber with backtracking, cell by cell (the paper's conclusion asks for
+# "an algorithm with backtracking options" for mazes with dead ends and loops). It keeps
+# the paper's preference: straight on while the road ahead is open, and at a wall the side
+# that reads the larger distance (SensorGreater, as in hill_climb.yaml) first. It remembers
+# on the blackboard map every passage it has crossed (Trémaux's marks, lib/passages.yaml):
+# it takes a passage it has not tried, by that preference; from a dead end of any shape,
+# or into a cell it has seen before by a new passage (a loop), it turns back; out of a
+# branch that failed it takes the next untried one, and never a passage twice tried. In
+# effect a depth-first search in the paper's order: where the paper's tree escapes, it
+# takes the same route. docs/algorithms.md shows it.
+description: "Hill climbing with backtracking: the paper's preference, junctions and branches remembered."
 
-include: [hill_climb.yaml]
+include: [lib/passages.yaml]
 
 params:
-  short_cm: 25         # a side closer than this is a wall (a 30 cm road reads about 15)
-  open_cm: 40          # a side farther than this is a road: the junction
-  junction_ahead_cm: 14  # from where a side sensor sees the road open to the middle of it
-  search_cm: 240       # give up driving back after this far (the board's length)
+  move: ClimbOrBacktrack
 
 main: HillClimbBacktrack
 
 trees:
   HillClimbBacktrack:
     Sequence:
-      - ReactiveFallback:
-          - OutOfMaze: {for_s: $open_for_s}
-          - KeepRunningUntilFailure:
-              SubTree: {id: ClimbOrBacktrack}
-      - DriveDistance: {distance_cm: $clear_cm, speed_cm_s: $speed_cm_s}
+      - SubTree: {id: StartCells, _autoremap: true}
+      - SubTree: {id: MarkedCells, _autoremap: true}
 
   ClimbOrBacktrack:
-    Sequence:
-      - SubTree: {id: ApproachWall}              # from hill_climb.yaml
-      - Fallback:
-          - SubTree: {id: Backtrack}             # a dead end: back to the junction
-          - SubTree: {id: TurnTowardLarger}      # from hill_climb.yaml
-
-  Backtrack:
-    Sequence:
-      - SubTree: {id: DeadEnd}
-      - Turn: {angle_deg: 180, speed_deg_s: $turn_speed_deg_s}
-      - ForceSuccess:                            # back the way it came, until a side opens
-          ReactiveSequence:
-            - Inverter: {SensorAbove: {sensor: left, cm: $open_cm}}
-            - Inverter: {SensorAbove: {sensor: right, cm: $open_cm}}
-            - DriveDistance: {distance_cm: $search_cm, speed_cm_s: $speed_cm_s, timeout_s: 60}
-      - DriveDistance: {distance_cm: $junction_ahead_cm, speed_cm_s: $speed_cm_s}
-      - SubTree: {id: TurnTowardLarger}          # the open side: the branch not taken
-
-  DeadEnd:                                       # front, left and right all short
-    Sequence:
-      - SensorBelow: {sensor: front, cm: $short_cm}
-      - SensorBelow: {sensor: left, cm: $short_cm}
-      - SensorBelow: {sensor: right, cm: $short_cm}
+    Fallback:
+      - SubTree: {id: BackFromOldCell, _autoremap: true}          # a loop closed: back
+      - SubTree: {id: AheadIfMarksBelow, _autoremap: true, below: 1}  # the road ahead, untried
+      - Sequence:                                                 # the larger side first: left ...
+          - SensorGreater: {sensor: left, other: right}
+          - SubTree: {id: TurnIfMarksBelow, _autoremap: true, side: left, below: 1}
+      - SubTree: {id: TurnIfMarksBelow, _autoremap: true, side: right, below: 1}  # ... or right
+      - SubTree: {id: TurnIfMarksBelow, _autoremap: true, side: left, below: 1}
+      - SubTree: {id: Retrace, _autoremap: true}                  # every branch tried: back
