@@ -15,6 +15,7 @@ from typing import Any
 from py_trees.common import Status
 
 from mazebot.cell_map import EXIT, STEPS, CellMap, CellPose, parse_cell, parse_goal
+from mazebot.errors import MazebotError
 from mazebot.flood import Distances, flood, passable, proven
 from mazebot.maze_grid import Cell
 from mazebot.node import Leaf
@@ -33,10 +34,14 @@ def check_target(text: str) -> None:
         raise ValueError("expected centre or cells such as '7,7 7,8'; a flood needs goal cells")
 
 
-def target_cells(text: str, maze_map: CellMap) -> frozenset[Cell]:
-    """The cells a `target` port names, in the map's maze."""
-    goal = parse_goal(text, (maze_map.cols, maze_map.rows))
-    return frozenset() if goal == EXIT else frozenset(goal)
+def target_cells(text: str, maze_map: CellMap, node: str) -> frozenset[Cell]:
+    """The cells a `target` port names, in the map's maze; a cell outside it is an error
+    (the maze's size is known only when the map is)."""
+    try:
+        goal = parse_goal(text, (maze_map.cols, maze_map.rows))
+    except ValueError as exc:
+        raise MazebotError(f"{node}: port 'target': {exc}") from None
+    return frozenset() if isinstance(goal, str) else goal  # an exit: rejected at load
 
 
 def downhill(distances: Distances, maze_map: CellMap, cell: Cell, direction: int) -> bool:
@@ -79,7 +84,7 @@ class Flood(Leaf):
         known = self.map.walls
         seen = (id(self.map), self.target, self.unknown, len(known), sum(known.values()))
         if self._distances is None or seen != self._flooded:
-            targets = target_cells(self.target, self.map)
+            targets = target_cells(self.target, self.map, self.name)
             self._distances = flood(self.map, targets, self.unknown == "open")
             self._flooded = seen
         self.write("distances", self._distances)
@@ -151,7 +156,7 @@ class PathProven(Leaf):
         known = self.map.walls
         seen = (id(self.map), len(known), sum(known.values()))
         if seen != self._checked:
-            goal = target_cells(self.goal, self.map)
+            goal = target_cells(self.goal, self.map, self.name)
             self._proven = proven(self.map, parse_cell(self.start), goal)
             self._checked = seen
         return _status(self._proven)

@@ -97,6 +97,7 @@ class BackendOptions:
     preset: str | None = None  # a named set of model overrides from the robot profile
     address: str | None = None  # host of an EV3 reached over RPyC
     cell_cm: float | None = None  # the maze's cell size, overriding its own (or the contest's)
+    ends_own_run: bool = False  # the tree's success ends the run, not reaching the goal
 
 
 class BackendFactory(Protocol):

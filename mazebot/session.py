@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError, Problem, RunFault
@@ -94,7 +95,7 @@ def run(
         maze_params(maze) if maze else None,
     )
     factory = registry.backend(settings.backend)
-    options = backend_options(settings, profile)
+    options = replace(backend_options(settings, profile), ends_own_run=tree.source.ends_own_run)
     header = provenance(settings, tree.params)
     trace = TraceWriter(settings.trace) if settings.trace else None
     try:

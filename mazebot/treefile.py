@@ -2,6 +2,7 @@
 
 A tree file has `params` (load-time values, overridable with --set), `trees` (named
 trees), `main` (the tree to run), and may `include` other tree files (subtree libraries).
+`ends_own_run: true` says the tree's success ends its run: reaching the goal does not.
 A node is `Type` or `Type: body`; docs/tree-language.md describes the syntax.
 """
 
@@ -74,6 +75,7 @@ class TreeFile:
     blackboard: dict[str, Any]
     blackboard_marks: dict[str, Mark]
     description: str = ""
+    ends_own_run: bool = False  # the tree's success ends the run, not the goal's first arrival
 
 
 def read_tree_file(path: str | Path, registry: Registry, problems: Problems) -> TreeFile:
@@ -112,6 +114,7 @@ class _Reader:
         if data is None:
             self.problems.add(Mark(file, 1, 1), "the tree file is empty; it needs 'trees'")
         result = TreeFile(file, "", {}, {}, {}, {}, top.text("description", ""))
+        result.ends_own_run = top.flag("ends_own_run", False)  # the file's own, not an include's
         for inc, mark in top.sequence("include"):
             if not isinstance(inc, str):
                 self.problems.add(mark, f"an include is a file name, got {short_repr(inc)}")

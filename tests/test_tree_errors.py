@@ -175,7 +175,7 @@ def test_unknown_node_type_with_did_you_mean(tmp_path: Path) -> None:
     problem = only(path)  # and no "Sequence needs at least one child" on top of it
     assert problem.startswith(at(path, 5, 9, "Main/Sequence[1]")), problem
     assert "unknown node type 'Stpo'" in problem
-    assert "expected one of: AtGoal, DriveCells, DriveDistance, DriveUntil" in problem
+    assert "expected one of: AtGoal, AtTarget, Downhill, DownhillCells, DriveCells" in problem
     assert problem.endswith("did you mean 'Stop'?")
 
 
@@ -851,7 +851,10 @@ def test_unknown_top_level_key_with_did_you_mean(tmp_path: Path) -> None:
     assert missing == f"{path}:1:1: missing 'trees': a tree file defines at least one tree"
     assert typo.startswith(at(path, 2, 1)), typo
     assert "unknown key 'tress'" in typo
-    assert "expected one of: blackboard, description, include, main, params, trees" in typo
+    assert (
+        "expected one of: blackboard, description, ends_own_run, include, main, params, trees"
+        in typo
+    )
     assert typo.endswith("did you mean 'trees'?")
 
 

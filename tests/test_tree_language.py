@@ -904,9 +904,9 @@ def test_every_mistake_of_a_file_is_reported_with_where_and_did_you_mean(write, 
     err = capsys.readouterr().err.splitlines()
     assert err == [
         f"mazebot: error: {bad}:4:9: Main/Sequence[0]: unknown node type 'DriveUntill' "
-        "(expected one of: AtGoal, DriveCells, DriveDistance, DriveUntil, Fallback, "
-        "ForceFailure, ForceSuccess, Inverter, KeepRunningUntilFailure, OutOfMaze, Parallel, "
-        "ReactiveFallback, ...); did you mean 'DriveUntil'?",
+        "(expected one of: AtGoal, AtTarget, Downhill, DownhillCells, DriveCells, DriveDistance, "
+        "DriveUntil, Fallback, Flood, ForceFailure, ForceSuccess, Inverter, ...); "
+        "did you mean 'DriveUntil'?",
         f"mazebot: error: {bad}:5:16: Main/Sequence[1]/Turn: unknown port of Turn 'angle' "
         "(expected one of: angle_deg, speed_deg_s, timeout_s); did you mean 'angle_deg'?",
         f"mazebot: error: {bad}:5:9: Main/Sequence[1]/Turn: Turn needs port 'angle_deg' "

@@ -16,9 +16,11 @@ from mazebot.shipped import DEFAULT_MAZE
 
 def SimBackend(options: BackendOptions) -> SimRobot:
     """The backend entry point: the maze file of the options, else mazes/paper.yaml, at the
-    options' cell size if they give one."""
+    options' cell size if they give one. A tree that ends its own run is not stopped by
+    reaching the goal."""
     maze = load_maze(options.maze or DEFAULT_MAZE, options.cell_cm)
-    return SimRobot(options.profile, maze, seed=options.seed, preset=options.preset)
+    rules = Rules(goal_ends_run=not options.ends_own_run)
+    return SimRobot(options.profile, maze, seed=options.seed, preset=options.preset, rules=rules)
 
 
 __all__ = ["DEFAULT_MAZE", "PHYSICS_DT", "Referee", "Rules", "SimBackend", "SimRobot"]

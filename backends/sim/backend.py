@@ -164,6 +164,7 @@ class SimRobot:
             "route_turns": self.referee.route_turns,
             "path_cells": self.referee.path_cells,
             "route_cells": self.referee.route_cells,
+            **self.referee.run_details(),
         }
         return replace(verdict, details={**verdict.details, **causes})
 

@@ -11,6 +11,12 @@ It samples the robot at a fixed period of simulated time and judges:
 - `stuck`: the robot moved less than `stuck_distance_cm` in `stuck_time_s`;
 - `loop`: the robot entered the same cell with the same heading (rounded to 90 degrees)
   `loop_entries` times;
+- with `goal_ends_run` off (a tree that ends its own run, `ends_own_run` in its file),
+  reaching a goal cell does not end the run and no loop is judged: the tree's success ends
+  it, `reached_goal` if the robot is then in a goal cell, else a false exit. The run's
+  details then tell the goal's first arrival (`first_goal_s`) and the last leg from the
+  start cell to a goal cell, the speed run of flood fill (`speed_run_cells`, the cells it
+  entered, and `speed_run_s`, from the last moment in the start cell to the goal);
 - `no_solution` (a maze with no path from the start to the goal): the robot has entered
   every cell reachable from the start, so it has seen there is no way on.
 
@@ -67,6 +73,40 @@ class Rules:
     cell_margin_cm: float = 2.0  # a cell counts as entered this far inside it
     turn_check_min_deg: float = 45.0  # in-place turns of the wheels this large are checked
     turn_tolerance_deg: float = 10.0  # the body may turn this much less than the wheels
+    goal_ends_run: bool = True  # off: the tree's success ends the run (its file's ends_own_run)
+
+
+@dataclass
+class _Legs:
+    """The legs of a run from the start cell to a goal cell: when it was last in the start
+    cell, the cells entered since, and the last leg that reached the goal."""
+
+    from_s: float = 0.0
+    cells: int = 0
+    done: bool = False
+    first_goal_s: float | None = None
+    last: tuple[int, float] | None = None  # cells, seconds
+
+    def at_start(self, time_s: float) -> None:
+        """A sample in the start cell: a new leg begins from here."""
+        self.from_s, self.cells, self.done = time_s, 0, False
+
+    def entered(self, time_s: float, start: bool, goal: bool) -> None:
+        """A cell entered: the start (a new leg), a goal cell (the leg's end), or another."""
+        if start:
+            self.cells, self.done = 0, False
+            return
+        self.cells += 1
+        if goal and self.first_goal_s is None:
+            self.first_goal_s = time_s
+        if goal and not self.done:
+            self.last, self.done = (self.cells, time_s - self.from_s), True
+
+    def details(self) -> dict[str, Any]:
+        found: dict[str, Any] = {"first_goal_s": self.first_goal_s}
+        if self.last is not None:
+            found |= {"speed_run_cells": self.last[0], "speed_run_s": round(self.last[1], 6)}
+        return found
 
 
 def fault_detail(fault: dict[str, Any]) -> str:
@@ -113,6 +153,9 @@ class Referee:
         self._reachable = len(maze.reachable_cells()) if unsolvable else 0
         self.faults: list[dict[str, Any]] = []
         self._success = "reached_goal" if maze.goal_cells else "escaped"
+        self._goal_ends = self.rules.goal_ends_run or not maze.goal_cells
+        self._start_cell = maze.cell_of(x, y)
+        self.legs = _Legs()
 
     @property
     def route_turns(self) -> int:
@@ -145,9 +188,12 @@ class Referee:
         if self.verdict is not None:
             return self.verdict
         x, y, heading_deg = pose
-        escaped = self._escaped(time_s, x, y, heading_deg)
-        if escaped is not None:
-            return escaped
+        if self._goal_ends:
+            escaped = self._escaped(time_s, x, y, heading_deg)
+            if escaped is not None:
+                return escaped
+        elif self.maze.cell_of(x, y) == self._start_cell:
+            self.legs.at_start(time_s)
         blocked = self._blocked(time_s, x, y, heading_deg, wall_force_n)
         if blocked is not None:
             return blocked
@@ -190,14 +236,12 @@ class Referee:
         self.progress = max(self.progress, self._route_index.get(cell, 0))
         self.path_cells += bool(self.seen)  # not the start cell, the first one entered
         self.seen.add(cell)
-        if self._reachable and len(self.seen) >= self._reachable:
-            return self._end(
-                "no_solution",
-                time_s,
-                {**_where(x, y, heading_deg), "reachable_cells": self._reachable},
-                f"no_solution: saw all {self._reachable} reachable cells, no path to the goal,",
-                0,
-            )
+        if not self._goal_ends:
+            self.legs.entered(time_s, cell == self._start_cell, cell in self.maze.goal_cells)
+            return self._no_solution(time_s, x, y, heading_deg)
+        no_solution = self._no_solution(time_s, x, y, heading_deg)
+        if no_solution is not None:
+            return no_solution
         key = (cell, round(heading_deg / 90.0) % 4)
         self.entries[key] = count = self.entries.get(key, 0) + 1
         if count < self.rules.loop_entries:
@@ -209,6 +253,26 @@ class Referee:
             {**_where(x, y, heading_deg), "cell": list(cell)},
             f"entered cell {cell} heading {heading} {count} times",
         )
+
+    def _no_solution(self, time_s: float, x: float, y: float, heading_deg: float) -> Verdict | None:
+        """`no_solution` once the robot has entered every cell reachable in a maze without a
+        path to its goal, else None."""
+        if self._reachable and len(self.seen) >= self._reachable:
+            return self._end(
+                "no_solution",
+                time_s,
+                {**_where(x, y, heading_deg), "reachable_cells": self._reachable},
+                f"no_solution: saw all {self._reachable} reachable cells, no path to the goal,",
+                0,
+            )
+        return None
+
+    def run_details(self) -> dict[str, Any]:
+        """What a run that ends itself adds to the verdict's details: the goal's first
+        arrival and the last leg from the start to the goal (none for other runs)."""
+        if self._goal_ends:
+            return {}
+        return self.legs.details()
 
     def judge_end(self, time_s: float, pose: tuple[float, float, float]) -> Verdict:
         """The tree has ended the run: escaped if the robot is out, else a false exit."""

@@ -1,0 +1,237 @@
+"""Flood fill's nodes on a hand-built map: Flood, Downhill, AtTarget, PathProven and
+DownhillCells in small trees on the scripted mock, through the Runner; and their ports
+checked when the tree loads (a bad target, side or entry), with where the mistake is.
+
+A test node, `Seen`, writes the walls of its class attribute into the map, as SenseWalls
+would have; `KeepCount` keeps the count DownhillCells wrote.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+from typing import ClassVar
+
+import pytest
+from mazebot.backends.mock import MockRobot, parse_scenario
+from py_trees.common import Status
+
+from mazebot.cell_map import CellMap
+from mazebot.compiler import compile_tree
+from mazebot.errors import MazebotError
+from mazebot.kinematics import Kinematics
+from mazebot.node import Leaf
+from mazebot.node_type import NodeType
+from mazebot.outcome import Outcome
+from mazebot.ports import Entry, In
+from mazebot.profile import RobotProfile
+from mazebot.registry import Registry, discover
+from mazebot.runner import Runner
+from mazebot.source import load_text
+
+EAST, NORTH, WEST, SOUTH = 0, 1, 2, 3
+
+
+class Seen(Leaf):
+    """Write `walls` ((col, row), direction, wall) into the map (a test node)."""
+
+    ports = (Entry("map", CellMap, "the map"),)
+    walls: ClassVar[list[tuple[tuple[int, int], int, bool]]] = []
+    map: CellMap
+
+    def update(self) -> Status:
+        for cell, direction, wall in Seen.walls:
+            self.map.set_wall(cell, direction, wall)
+        return Status.SUCCESS
+
+
+class KeepCount(Leaf):
+    """Keep the integer of its `count` port (a test node)."""
+
+    category = "condition"
+    ports = (In("count", int, 0, doc="the count"),)
+    kept: ClassVar[list[int]] = []
+    count: int
+
+    def update(self) -> Status:
+        KeepCount.kept.append(self.count)
+        return Status.SUCCESS
+
+
+@pytest.fixture(scope="module")
+def registry() -> Registry:
+    found = discover()
+    for node in (Seen, KeepCount):
+        found.add(NodeType.leaf(node, origin=f"tests:{node.__name__}"))
+    return found
+
+
+@pytest.fixture(autouse=True)
+def clean() -> None:
+    Seen.walls = []
+    KeepCount.kept.clear()
+
+
+def tree(*steps: str, start: str = "0,0", heading: str = "north") -> str:
+    """Start a map of 3 x 3 cells of 30 cm at `start`, write the walls of Seen, then `steps`."""
+    start_map = f'StartMap: {{size: 3x3, cell_cm: 30, start: "{start}", heading: {heading}}}'
+    body = "".join(f"      - {step}\n" for step in (start_map, "Seen", *steps))
+    return f"trees:\n  Main:\n    Sequence:\n{body}"
+
+
+@pytest.fixture
+def run_tree(tmp_path: Path, paper_robot: RobotProfile, registry: Registry):
+    def run(text: str) -> Outcome:
+        path = tmp_path / "flood.yaml"
+        path.write_text(text, encoding="utf-8")
+        compiled = compile_tree(path, {}, paper_robot.sensor_names, registry)
+        scenario = "segments:\n  - sensors: {front: 255, left: 255, right: 255}\n"
+        script = parse_scenario(load_text(scenario, "<s>"), "<s>", paper_robot.sensor_names)
+        robot = MockRobot(paper_robot, script)
+        kinematics = Kinematics.of(paper_robot)
+        runner = Runner(compiled, robot, kinematics, time_limit_s=60.0, mounts=paper_robot.sensors)
+        return runner.run()
+
+    return run
+
+
+def succeeds(run_tree, *steps: str, **where: str) -> bool:
+    outcome = run_tree(tree(*steps, **where))
+    assert outcome.judged_by == "tree", outcome
+    return outcome.outcome == "escaped"
+
+
+def box(opened: list[tuple[tuple[int, int], int]]) -> list[tuple[tuple[int, int], int, bool]]:
+    """Every inner wall of the 3 x 3 maze known: open where `opened` says, else a wall."""
+    walls = []
+    for col in range(3):
+        for row in range(3):
+            for direction in (EAST, NORTH):
+                if (col, row)[direction] < 2:  # an inner wall
+                    walls.append(((col, row), direction, ((col, row), direction) not in opened))
+    return walls
+
+
+# A path along the west side, then the north: (0,0) (0,1) (0,2) (1,2) (2,2).
+WEST_AND_NORTH = [((0, 0), NORTH), ((0, 1), NORTH), ((0, 2), EAST), ((1, 2), EAST)]
+
+
+@pytest.mark.parametrize(
+    ("side", "downhill"), [("front", True), ("right", True), ("left", False), ("back", False)]
+)
+def test_on_an_unseen_map_both_ways_into_the_maze_are_downhill(run_tree, side, downhill) -> None:
+    steps = ('Flood: {target: "2,2"}', f"Downhill: {{side: {side}}}")
+    assert succeeds(run_tree, *steps) is downhill  # left and back: the outer wall
+
+
+def test_a_known_wall_is_not_downhill_and_the_other_way_is(run_tree) -> None:
+    Seen.walls = [((0, 0), NORTH, True)]
+    assert not succeeds(run_tree, 'Flood: {target: "2,2"}', "Downhill: {side: front}")
+    assert succeeds(run_tree, 'Flood: {target: "2,2"}', "Downhill: {side: right}")
+
+
+def test_the_known_flood_counts_an_unseen_wall_a_wall(run_tree) -> None:
+    Seen.walls = [((0, 0), EAST, False)]  # east seen open, north not seen
+    known = 'Flood: {target: "2,2", unknown: wall}'
+    assert not succeeds(run_tree, known, "Downhill: {side: right}")  # no known way on from (1,0)
+    Seen.walls = box(WEST_AND_NORTH)
+    assert succeeds(run_tree, known, "Downhill: {side: front}")
+    assert not succeeds(run_tree, known, "Downhill: {side: right}")  # a wall
+
+
+def test_downhill_follows_the_flood_round_a_wall(run_tree) -> None:
+    """From (0,1) heading east, its east wall known: the way is north, the robot's left."""
+    Seen.walls = [((0, 1), EAST, True), ((0, 2), EAST, False)]
+    steps = ('Flood: {target: "2,1"}',)
+    assert succeeds(run_tree, *steps, "Downhill: {side: left}", start="0,1", heading="east")
+    assert not succeeds(run_tree, *steps, "Downhill: {side: front}", start="0,1", heading="east")
+
+
+@pytest.mark.parametrize(("target", "there"), [("0,0", True), ("1,0 0,0", True), ("2,2", False)])
+def test_at_target_is_the_robots_cell_among_the_floods_targets(run_tree, target, there) -> None:
+    assert succeeds(run_tree, f'Flood: {{target: "{target}"}}', "AtTarget") is there
+
+
+def test_no_side_is_downhill_in_the_target(run_tree) -> None:
+    for side in ("front", "right"):
+        assert not succeeds(run_tree, 'Flood: {target: "0,0"}', f"Downhill: {{side: {side}}}")
+
+
+def test_the_path_is_proven_when_the_known_one_is_as_short_as_any_could_be(run_tree) -> None:
+    proven = 'PathProven: {start: "0,0", goal: "2,2"}'
+    assert not succeeds(run_tree, proven)  # nothing seen: no path known
+    Seen.walls = box(WEST_AND_NORTH)  # every wall known: the one path is the shortest
+    assert succeeds(run_tree, proven)
+    Seen.walls = [(c, d, False) for c, d in WEST_AND_NORTH]  # a 4-cell path, the rest unseen
+    assert succeeds(run_tree, proven)  # no path can be shorter than 4 cells
+    Seen.walls = [(c, d, False) for c, d in WEST_AND_NORTH[:2]] + [((0, 2), EAST, True)]
+    assert not succeeds(run_tree, proven)  # blocked at the top: no path known
+
+
+def test_downhill_cells_counts_the_straight_stretch(run_tree) -> None:
+    Seen.walls = box(WEST_AND_NORTH)
+    steps = (
+        'Flood: {target: "2,2", unknown: wall}',
+        'DownhillCells: {cells: "{run}"}',
+        'KeepCount: {count: "{run}"}',
+    )
+    assert succeeds(run_tree, *steps)  # north along the west side: two cells, then a corner
+    assert succeeds(run_tree, *steps, start="0,2", heading="east")  # east along the north: two
+    assert not succeeds(run_tree, *steps, start="0,2", heading="south")  # back: uphill
+    assert KeepCount.kept == [2, 2]
+
+
+# -- load-time errors
+
+
+def problems(text: str, tmp_path: Path, registry: Registry, paper_robot: RobotProfile) -> str:
+    path = tmp_path / "bad.yaml"
+    path.write_text(textwrap.dedent(text), encoding="utf-8")
+    with pytest.raises(MazebotError) as caught:
+        compile_tree(path, {}, paper_robot.sensor_names, registry)
+    return str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("step", "where", "message"),
+    [
+        ("Flood: {target: exit}", "4:25", "port 'target': expected centre or cells"),
+        ("Flood: {target: '1;2'}", "4:25", "port 'target': expected a cell as COL,ROW"),
+        ("Flood: {unknown: maybe}", "4:26", "port 'unknown': expected one of open, wall"),
+        ("Downhill: {side: hand}", "4:26", "port 'side': expected one of front, left, right"),
+        ("PathProven: {start: here}", "4:29", "port 'start': expected a cell as COL,ROW"),
+        ("DownhillCells: {cells: 3}", "4:32", "output port 'cells' must name a blackboard entry"),
+        ("Flood: {distances: 5}", "4:28", "output port 'distances' must name a blackboard"),
+    ],
+)
+def test_bad_ports_are_rejected_when_the_tree_loads_with_where(
+    tmp_path, registry, paper_robot, step, where, message
+) -> None:
+    text = f"trees:\n  Main:\n    Sequence:\n      - {step}\n"
+    found = problems(text, tmp_path, registry, paper_robot)
+    assert f"bad.yaml:{where}" in found and message in found, found
+
+
+def test_a_condition_read_before_any_flood_is_a_load_time_error(
+    tmp_path, registry, paper_robot
+) -> None:
+    text = "trees:\n  Main:\n    Sequence:\n      - StartMap\n      - Downhill: {side: front}\n"
+    found = problems(text, tmp_path, registry, paper_robot)
+    assert "bad.yaml:5:" in found
+    assert "blackboard entry 'distances' is read before any node writes it" in found
+
+
+def test_a_map_given_where_distances_are_read_is_a_load_time_error(
+    tmp_path, registry, paper_robot
+) -> None:
+    text = (
+        "trees:\n  Main:\n    Sequence:\n      - StartMap\n      - AtTarget: {distances: '{map}'}\n"
+    )
+    found = problems(text, tmp_path, registry, paper_robot)
+    assert "port 'distances' takes a distances, but 'map' holds a map" in found
+
+
+def test_ends_own_run_must_be_true_or_false(tmp_path, registry, paper_robot) -> None:
+    text = "ends_own_run: yes please\ntrees:\n  Main: StartMap\n"
+    found = problems(text, tmp_path, registry, paper_robot)
+    assert "bad.yaml:1:15: 'ends_own_run' must be true or false" in found, found
