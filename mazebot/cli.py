@@ -32,8 +32,11 @@ from mazebot.errors import MazebotError, RunFault
 from mazebot.outcome import Outcome
 
 if TYPE_CHECKING:
+    from mazebot.maze_sets import MazeSet
     from mazebot.plot_command import ParserFactory
     from mazebot.settings import RunSettings
+    from mazebot.trial_stats import GroupSummary
+    from mazebot.trials import TrialRow
 
 EXIT_BAD_INPUT = 2
 EXIT_FAULT = 3
@@ -51,7 +54,7 @@ TIME_LIMIT_S = (0.001, 4 * 3600.0)
 SEEDS = (0, 2**63 - 1)
 """--seed: what a 64-bit signed integer holds, the sim's random.Random takes and JSON readers keep."""
 MAX_TRIALS = 100_000
-"""trials -n, and the trials of all the mazes together."""
+"""trials -n, and the trials of every tree on every maze together (trees x mazes x n)."""
 MAX_JOBS = 256
 TRIAL_TIMEOUT_S = (1.0, 24 * 3600.0)
 """trials --trial-timeout-s, wall-clock seconds: a trial takes a second to start."""
@@ -241,9 +244,24 @@ def _add_run_command(command: ParserFactory) -> None:
 
 
 def _add_trials_command(command: ParserFactory) -> None:
-    trials = command("trials", "N seeded trials per maze, summed up like the paper's Table 1")
-    trials.add_argument("tree", help="tree file, or the name of a shipped tree (hill_climb)")
+    trials = command(
+        "trials",
+        "N seeded trials of each tree on each maze, summed up like the paper's Table 1 or per "
+        "tree and maze set",
+    )
+    trials.add_argument(
+        "trees",
+        nargs="+",
+        metavar="TREE",
+        help="tree files, or names of shipped trees (hill_climb); each runs on every maze",
+    )
     _add_run_options(trials, mazes=True)
+    trials.add_argument(
+        "--keep-mazes",
+        metavar="DIR",
+        help="write the mazes of --maze generate:SPEC to DIR and keep them (default: a "
+        "temporary folder, removed at the end; the reproduce commands name the spec)",
+    )
     trials.add_argument(
         "-n",
         "--trials",
@@ -251,7 +269,8 @@ def _add_trials_command(command: ParserFactory) -> None:
         type=_whole(1, MAX_TRIALS),
         required=True,
         metavar="N",
-        help=f"trials per maze, 1 to {MAX_TRIALS} (required)",
+        help=f"trials of each tree per maze, 1 to {MAX_TRIALS}, and at most {MAX_TRIALS} "
+        "in all (required)",
     )
     trials.add_argument(
         "-j",
@@ -273,7 +292,18 @@ def _add_trials_command(command: ParserFactory) -> None:
 
 
 def _add_trials_output_options(trials: argparse.ArgumentParser) -> None:
-    """--max-rows, --no-progress, and --json or --jsonl."""
+    """--max-rows, --no-progress, --csv, --plot, and --json or --jsonl."""
+    trials.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="write one CSV line a trial to FILE, columns as in docs/formats.md (default: none)",
+    )
+    trials.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="chart the success rates with their intervals and the path ratios per tree and "
+        "maze set to FILE, .png, .svg, .pdf ... (default: none)",
+    )
     trials.add_argument(
         "--max-rows",
         type=_whole(0, MAX_TRIALS),
@@ -287,8 +317,8 @@ def _add_trials_output_options(trials: argparse.ArgumentParser) -> None:
     output.add_argument(
         "--json",
         action="store_true",
-        help='print one JSON object: {"trials": [a row a trial], "summary": [one a maze]} '
-        "(docs/formats.md)",
+        help='print one JSON object: {"trials": [a row a trial], "summary": [one a tree and '
+        'maze], "groups": [one a tree and maze set]} (docs/formats.md)',
     )
     output.add_argument(
         "--jsonl",
@@ -406,16 +436,22 @@ def _add_file_options(parser: argparse.ArgumentParser, mazes: bool) -> None:
             action="extend",
             nargs="+",
             default=[],
-            metavar="FILE",
-            help="maze files or shipped mazes' names, N trials on each "
-            f"(default: {_shown(DEFAULT_MAZE)} on the sim)",
+            metavar="MAZE",
+            help="maze sets, N trials on each maze: a maze file or a shipped maze's name, a "
+            "folder (its .yaml, .yml and .txt files), a glob ('mazes/micromouse/classic/*.txt'), "
+            "or generate:COLSxROWS[,KEY=VALUE...] with keys algorithm, braid (%%), goal "
+            "(exit, centre), n (mazes), seed (of the first), cell_cm (default 30), e.g. "
+            f"generate:16x16,braid=10,goal=centre,n=100 (default: {_shown(DEFAULT_MAZE)} on "
+            "the sim)",
         )
         parser.set_defaults(maze=None)
     else:
         parser.add_argument(
             "--maze",
             metavar="FILE",
-            help=f"maze file for the sim, or a shipped maze's name (default: {_shown(DEFAULT_MAZE)})",
+            help="maze file for the sim, a shipped maze's name, or one generated maze, "
+            "generate:COLSxROWS,...,seed=S as mazebot trials --maze takes it "
+            f"(default: {_shown(DEFAULT_MAZE)})",
         )
     _add_cell_option(parser)
     parser.add_argument(
@@ -627,6 +663,8 @@ def _run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         if (args.plot or args.gif) and not args.trace:
             args.trace = str(Path(scratch) / "run.jsonl")  # the pictures are drawn from a trace
+        if args.maze:
+            args.maze = _generated_maze(args.maze, Path(scratch))
         settings = _settings(args)
         problems: list[str] = []  # files the run was to write and could not: exit 3
         try:
@@ -686,45 +724,114 @@ def run_title(settings: RunSettings) -> str:
     return f"{title}, maze {Path(maze).name}" if maze else title
 
 
-def _trials(args: argparse.Namespace) -> int:
-    from mazebot.shipped import find
-    from mazebot.trial_report import format_table, to_json, to_jsonl
-    from mazebot.trial_stats import summarise
-    from mazebot.trial_workers import TrialsInterrupted
-    from mazebot.trials import run_trials
+def _generated_maze(maze: str, folder: Path) -> str:
+    """run --maze: a `generate:` spec of one maze written to `folder`; else `maze` itself."""
+    from mazebot.maze_sets import is_spec, single_spec, write_maze
 
-    mazes = [str(find(maze, "mazes")) for maze in dict.fromkeys(args.mazes)]
-    if args.n * len(mazes) > MAX_TRIALS:
+    return str(write_maze(single_spec(maze), folder)) if is_spec(maze) else maze
+
+
+def _trials(args: argparse.Namespace) -> int:
+    import tempfile
+
+    from mazebot.maze_sets import maze_sets
+
+    trees = list(dict.fromkeys(args.trees))
+    _check_trial_count(args, trees)
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(args.keep_mazes or scratch)
+        sets = maze_sets(args.mazes, folder)
+        _check_trial_count(args, trees, sum(len(s.mazes) for s in sets))
+        if args.plot:
+            from mazebot.plot import check_picture_type
+
+            check_picture_type(args.plot)  # before the batch, not after
+        return _run_batch(args, trees, sets)
+
+
+def _check_trial_count(args: argparse.Namespace, trees: list[str], mazes: int = 0) -> None:
+    """At most MAX_TRIALS in all, and every seed in range; `mazes` 0: count the specs' n
+    (the mazes at least), before they are generated."""
+    from mazebot.maze_sets import is_spec, parse_spec
+
+    if not mazes:
+        arguments = dict.fromkeys(args.mazes)
+        mazes = sum(parse_spec(a).n if is_spec(a) else 1 for a in arguments) or 1
+    total = len(trees) * mazes * args.n
+    if total > MAX_TRIALS:
+        with_trees = f" with {len(trees)} trees" if len(trees) > 1 else ""
         raise MazebotError(
-            f"-n {args.n} on {len(mazes)} mazes is {args.n * len(mazes)} trials; "
+            f"-n {args.n} on {mazes} mazes{with_trees} is {total} trials; "
             f"at most {MAX_TRIALS} in all"
         )
     if args.seed + args.n - 1 > SEEDS[1]:
         raise MazebotError(
             f"--seed {args.seed} with -n {args.n}: the last trial's seed would be above 2**63-1"
         )
+
+
+def _run_batch(args: argparse.Namespace, trees: list[str], sets: Sequence[MazeSet]) -> int:
+    """Run the trials of every tree on every maze set, then print and write the outputs."""
+    from mazebot.shipped import find
+    from mazebot.trial_workers import TrialsInterrupted
+    from mazebot.trials import run_trials
+
+    paths = [str(find(tree, "trees")) for tree in trees]
+    args.tree = paths[0]
     try:
         rows = run_trials(
             _settings(args),
-            mazes or [None],
+            sets,
             args.n,
             seed=args.seed,
             jobs=args.jobs,
             progress=not args.no_progress,
             trial_timeout_s=args.trial_timeout_s,
             warn=_warn,
+            trees=paths,
         )
         code = 1 if any(row.faulted for row in rows) else 0
     except TrialsInterrupted as stop:
         rows, code = stop.rows, 130
-    summaries = summarise(rows)
+    return _trials_output(args, rows) or code
+
+
+def _trials_output(args: argparse.Namespace, rows: Sequence[TrialRow]) -> int:
+    """Print the rows as asked and write --csv and --plot; EXIT_FAULT when a file could not
+    be written (after all the rest)."""
+    from mazebot.trial_report import format_report, to_json, to_jsonl
+    from mazebot.trial_stats import group_summaries, summarise
+
+    summaries, groups = summarise(rows), group_summaries(rows)
     if args.jsonl:
         sys.stdout.write(to_jsonl(rows))
     elif args.json:
-        print(to_json(rows, summaries))
+        print(to_json(rows, summaries, groups))
     else:
-        print(format_table(rows, summaries, args.max_rows).rstrip())
-    return code
+        print(format_report(rows, summaries, groups, args.max_rows).rstrip())
+    problems: list[str] = []
+    for wanted, write in ((args.csv, _write_csv), (args.plot, _write_trials_plot)):
+        if not wanted or not rows:
+            continue
+        try:
+            write(wanted, rows, groups)
+        except MazebotError as error:
+            problems += [str(problem) for problem in error.problems]
+    for problem in problems:
+        print(f"mazebot: error: {problem}", file=sys.stderr, flush=True)
+    return EXIT_FAULT if problems else 0
+
+
+def _write_csv(path: str, rows: Sequence[TrialRow], _groups: Sequence[GroupSummary]) -> None:
+    from mazebot.trial_report import write_csv
+
+    write_csv(path, rows)
+
+
+def _write_trials_plot(path: str, rows: Sequence[TrialRow], groups: Sequence[GroupSummary]) -> None:
+    from mazebot.trial_plot import plot_trials
+
+    plot_trials(rows, groups, path)
 
 
 def _print_outcome(outcome: Outcome, title: str = "mazebot run") -> None:

@@ -1,16 +1,21 @@
-"""The output of `mazebot trials`: the Markdown tables of the rows and their summaries, and
-the JSON and JSON Lines documents (docs/formats.md)."""
+"""The output of `mazebot trials`: the Markdown tables of the rows and their summaries (per
+maze, as Table 1, or per tree and maze set), and the JSON, JSON Lines and CSV documents
+(docs/formats.md). The charts are mazebot.trial_plot's."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 from collections.abc import Sequence
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
+from mazebot.errors import MazebotError
 from mazebot.outcome import ordinal
 from mazebot.stats import Spread
-from mazebot.trial_stats import CauseGroup, MazeSummary
+from mazebot.trial_stats import CauseGroup, GroupSummary, MazeSummary, Quartiles
 from mazebot.trials import ESCAPED, FAULTS, REACHED_GOAL, TrialRow
 
 
@@ -22,7 +27,7 @@ def format_table(
     per-trial table short."""
     sections = []
     for summary in summaries:
-        trials = [r for r in rows if r.maze == summary.maze]
+        trials = [r for r in rows if (r.tree, r.maze) == (summary.tree, summary.maze)]
         shown = trials if max_rows is None else trials[:max_rows]
         table = [["Trial", "Result", "Time", "Remarks"]]
         table += [[str(r.trial), _result_word(r), _time(r), _remarks(r)] for r in shown]
@@ -160,9 +165,18 @@ def _summary_dict(s: MazeSummary) -> dict[str, Any]:
     return data
 
 
-def to_json(rows: Sequence[TrialRow], summaries: Sequence[MazeSummary]) -> str:
-    """{"trials": [every row], "summary": [one object per maze]} (docs/formats.md)."""
-    data = {"trials": [asdict(r) for r in rows], "summary": [_summary_dict(s) for s in summaries]}
+def to_json(
+    rows: Sequence[TrialRow],
+    summaries: Sequence[MazeSummary],
+    groups: Sequence[GroupSummary] = (),
+) -> str:
+    """{"trials": [every row], "summary": [one object per tree and maze], "groups": [one
+    per tree and maze set]} (docs/formats.md)."""
+    data = {
+        "trials": [asdict(r) for r in rows],
+        "summary": [_summary_dict(s) for s in summaries],
+        "groups": [asdict(g) for g in groups],
+    }
     return json.dumps(data, indent=2)
 
 
@@ -191,3 +205,120 @@ def to_jsonl(rows: Sequence[TrialRow]) -> str:
 def rows_from_json(text: str) -> list[TrialRow]:
     """The rows of a `to_json` document (summarise them again for the summaries)."""
     return [TrialRow(**row) for row in json.loads(text)["trials"]]
+
+
+# -- CSV
+
+CSV_COLUMNS = (
+    "tree",
+    "maze_set",
+    "maze",
+    "trial",
+    "seed",
+    "outcome",
+    "succeeded",
+    "reason",
+    "time_s",
+    "turns",
+    "distance_cm",
+    "path_cells",
+    "route_cells",
+    "path_ratio",
+    "failed_at_turn",
+    "cause",
+    "cause_detail",
+    "slipped_turns",
+    "route_turns",
+    "reproduce",
+    "command",
+)
+"""The columns of `--csv`, in this order (docs/formats.md): new ones only ever at the end."""
+
+
+def to_csv(rows: Sequence[TrialRow]) -> str:
+    """One CSV line a trial under a header of CSV_COLUMNS; an empty cell for null."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    for row in rows:
+        values = asdict(row) | {
+            "succeeded": row.succeeded,
+            "command": row.provenance.get("command"),
+        }
+        writer.writerow(["" if values[c] is None else values[c] for c in CSV_COLUMNS])
+    return out.getvalue()
+
+
+def write_csv(path: str, rows: Sequence[TrialRow]) -> None:
+    """Write `to_csv` to `path`; MazebotError when it cannot be written."""
+    try:
+        Path(path).write_text(to_csv(rows), encoding="utf-8")
+    except OSError as exc:
+        raise MazebotError(f"{path}: cannot write the CSV: {exc.strerror or exc}") from None
+
+
+# -- per tree and maze set
+
+
+def is_table_1(rows: Sequence[TrialRow]) -> bool:
+    """Whether the rows are one tree's, each maze set a single maze file: Table 1 serves."""
+    return len({r.tree for r in rows}) <= 1 and all(r.maze_set in ("", r.maze) for r in rows)
+
+
+def format_report(
+    rows: Sequence[TrialRow],
+    summaries: Sequence[MazeSummary],
+    groups: Sequence[GroupSummary],
+    max_rows: int | None = None,
+) -> str:
+    """The terminal report: Table 1 per maze for one tree on single mazes (format_table),
+    else the table per tree and maze set and the trials without a result."""
+    if is_table_1(rows):
+        return format_table(rows, summaries, max_rows)
+    parts = [format_groups(groups)]
+    faults = [r for r in rows if r.faulted]
+    if faults:
+        lines = [f"- {r.outcome}: {r.reason}; reproduce: {r.reproduce}" for r in faults]
+        parts.append("Trials without a result:\n\n" + "\n".join(lines[:max_rows]))
+    return "\n\n".join(parts) + "\n"
+
+
+def format_groups(groups: Sequence[GroupSummary]) -> str:
+    """A Markdown table, one line per tree and maze set."""
+    table = [
+        [
+            "tree",
+            "maze set",
+            "mazes",
+            "success",
+            "95 % interval",
+            "path cells",
+            "path ratio",
+            "time",
+            "failures",
+        ]
+    ]
+    for g in groups:
+        low, high = g.interval
+        failures = ", ".join(f"{cause} {count}" for cause, count in g.causes.items()) or "-"
+        table.append(
+            [
+                Path(g.tree).name,
+                g.maze_set,
+                str(g.mazes),
+                f"{g.successes} of {g.n} ({g.success_rate:.0%})",
+                f"{low:.1%} to {high:.1%}",
+                _quartiles(g.path_cells, "{:.0f}"),
+                _quartiles(g.path_ratio, "{:.2f}"),
+                "-" if g.time_s is None else f"{g.time_s.median:.1f} s",
+                failures,
+            ]
+        )
+    return _markdown(table, (False, False, True, True, True, True, True, True, False))
+
+
+def _quartiles(q: Quartiles | None, number: str) -> str:
+    """'1.12 (1.00 to 1.40)': the median and, in brackets, the quartiles."""
+    if q is None:
+        return "-"
+    return f"{number.format(q.median)} ({number.format(q.q1)} to {number.format(q.q3)})"

@@ -1,10 +1,12 @@
-"""The statistics of `mazebot trials`' rows, per maze: the success rate with its Wilson
-interval, the spreads over the successes, and the causes of the failures."""
+"""The statistics of `mazebot trials`' rows, per tree and maze (Table 1's) and per tree and
+maze set: the success rate with its Wilson interval, the spreads or quartiles over the
+successes, and the causes of the failures."""
 
 from __future__ import annotations
 
+import statistics
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from mazebot.stats import Spread, wilson_interval
@@ -28,6 +30,7 @@ class MazeSummary:
     outcomes: dict[str, int] = field(default_factory=dict)  # of the successes: escaped, ...
     causes: list[CauseGroup] = field(default_factory=list)  # the cause table, Table 1's shape
     cause_grid: dict[str, dict[str, int]] = field(default_factory=dict)  # cause -> turn -> n
+    tree: str = ""
 
 
 @dataclass(frozen=True)
@@ -45,14 +48,14 @@ class CauseGroup:
 
 
 def summarise(rows: Sequence[TrialRow]) -> list[MazeSummary]:
-    """One summary per maze, in the order the mazes first appear in the rows."""
-    by_maze: dict[str, list[TrialRow]] = {}
+    """One summary per tree and maze, in the order they first appear in the rows."""
+    by_maze: dict[tuple[str, str], list[TrialRow]] = {}
     for row in rows:
-        by_maze.setdefault(row.maze, []).append(row)
-    return [_summary(maze, trials) for maze, trials in by_maze.items()]
+        by_maze.setdefault((row.tree, row.maze), []).append(row)
+    return [_summary(maze, trials, tree) for (tree, maze), trials in by_maze.items()]
 
 
-def _summary(maze: str, rows: list[TrialRow]) -> MazeSummary:
+def _summary(maze: str, rows: list[TrialRow], tree: str = "") -> MazeSummary:
     wins = [r for r in rows if r.succeeded]
     failures = Counter(r.outcome for r in rows if not r.succeeded)
     return MazeSummary(
@@ -68,6 +71,7 @@ def _summary(maze: str, rows: list[TrialRow]) -> MazeSummary:
         outcomes=_by_count(Counter(r.outcome for r in wins)),
         causes=cause_groups(rows),
         cause_grid=cause_grid(rows),
+        tree=tree,
     )
 
 
@@ -110,3 +114,73 @@ def cause_grid(rows: Sequence[TrialRow]) -> dict[str, dict[str, int]]:
         line[UNTURNED if turn is None else str(turn)] += 1
         line["all"] += 1
     return dict(sorted(grid.items(), key=lambda item: (-item[1]["all"], item[0])))
+
+
+# -- per tree and maze set
+
+
+@dataclass(frozen=True)
+class Quartiles:
+    """The median and quartiles of some values (`n` of them)."""
+
+    n: int
+    q1: float
+    median: float
+    q3: float
+
+    @classmethod
+    def of(cls, values: Iterable[float | None]) -> Quartiles | None:
+        """The quartiles of the values that are not None, or None when there are none."""
+        data = sorted(float(v) for v in values if v is not None)
+        if not data:
+            return None
+        if len(data) == 1:
+            return cls(1, data[0], data[0], data[0])
+        q1, median, q3 = statistics.quantiles(data, n=4, method="inclusive")
+        return cls(len(data), q1, median, q3)
+
+
+@dataclass(frozen=True)
+class GroupSummary:
+    """The trials of one tree on one maze set: the success rate with its 95% Wilson
+    interval; over the successes, the quartiles of the path in cells, of its ratio to the
+    shortest path and of the time; the failures' causes, and the trials without a result."""
+
+    tree: str
+    maze_set: str
+    mazes: int
+    n: int
+    successes: int
+    success_rate: float
+    interval: tuple[float, float]
+    path_cells: Quartiles | None
+    path_ratio: Quartiles | None
+    time_s: Quartiles | None
+    causes: dict[str, int]  # of the failures: cause (else outcome) -> count
+    faults: int  # error, hung, crashed
+
+
+def group_summaries(rows: Sequence[TrialRow]) -> list[GroupSummary]:
+    """One summary per tree and maze set, in the order they first appear in the rows."""
+    groups: dict[tuple[str, str], list[TrialRow]] = {}
+    for row in rows:
+        groups.setdefault((row.tree, row.maze_set or row.maze), []).append(row)
+    return [_group(tree, name, trials) for (tree, name), trials in groups.items()]
+
+
+def _group(tree: str, maze_set: str, rows: list[TrialRow]) -> GroupSummary:
+    wins = [r for r in rows if r.succeeded]
+    return GroupSummary(
+        tree=tree,
+        maze_set=maze_set,
+        mazes=len({r.maze for r in rows}),
+        n=len(rows),
+        successes=len(wins),
+        success_rate=len(wins) / len(rows),
+        interval=wilson_interval(len(wins), len(rows)),
+        path_cells=Quartiles.of(r.path_cells for r in wins),
+        path_ratio=Quartiles.of(r.path_ratio for r in wins),
+        time_s=Quartiles.of(r.time_s for r in wins),
+        causes=_by_count(Counter(r.cause or r.outcome for r in rows if not r.succeeded)),
+        faults=sum(r.faulted for r in rows),
+    )
