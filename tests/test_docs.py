@@ -438,7 +438,7 @@ DEFAULT_20 = "mazebot trials trees/hill_climb.yaml -n 20 --jobs 2"
 DEAD_END_20 = "mazebot trials trees/hill_climb.yaml --maze mazes/dead_end.yaml -n 20"
 BACKTRACK_20 = (
     "mazebot trials trees/hill_climb_backtrack.yaml --maze mazes/paper.yaml mazes/dead_end.yaml"
-    " -n 20"
+    " mazes/t_junction.yaml -n 20"
 )
 BUMPER_FAILURE = "failed at 2nd turn: drift into a wall, then collision"
 DEAD_END_FAILURE = "failed at 1st turn: incomplete turn (turned 12° of 90°, blocked)"
@@ -876,7 +876,7 @@ QUOTES = [
             lambda r, maze=maze: summary_cells(r, f"mazes/{maze}"),
             runs=(BACKTRACK_20 + " --json",),
         )
-        for maze in ("paper.yaml", "dead_end.yaml")
+        for maze in ("paper.yaml", "dead_end.yaml", "t_junction.yaml")
     ),
     Quote(
         "docs/results.md",
