@@ -54,6 +54,11 @@ def downhill(distances: Distances, maze_map: CellMap, cell: Cell, direction: int
     return distances.of((cell[0] + dx, cell[1] + dy)) == here - 1
 
 
+def _same(seen: tuple[object, ...], before: tuple[object, ...]) -> bool:
+    """The same map object (kept, so its id is not reused) and the same state of it."""
+    return bool(before) and seen[0] is before[0] and seen[1:] == before[1:]
+
+
 def _status(ok: bool) -> Status:
     return Status.SUCCESS if ok else Status.FAILURE
 
@@ -62,8 +67,8 @@ class Flood(Leaf):
     """Flood the map from target cells: every cell's distance to them, in cells.
 
     Unknown walls count as open (`unknown: open`, to explore by) or as walls (`unknown:
-    wall`, the known paths a speed run takes). It floods again only when the map's walls
-    have changed since its last flood, so a tree may run it at every cell."""
+    wall`, the known paths a speed run takes). It floods again only when a wall (or, for
+    `unknown: wall`, an opening) has been seen since its last flood."""
 
     ports = (
         In("target", str, "centre", doc=_TARGET_DOC, form=check_target),
@@ -81,15 +86,22 @@ class Flood(Leaf):
         self._distances: Distances | None = None
 
     def update(self) -> Status:
-        known = self.map.walls
-        seen = (id(self.map), self.target, self.unknown, len(known), sum(known.values()))
-        if self._distances is None or seen != self._flooded:
+        seen = (self.map, self.target, self.unknown, self._walls())
+        if self._distances is None or not _same(seen, self._flooded):
             targets = target_cells(self.target, self.map, self.name)
             self._distances = flood(self.map, targets, self.unknown == "open")
             self._flooded = seen
         self.write("distances", self._distances)
         self.feedback_message = f"{len(self._distances.cells)} cells reach the target"
         return Status.SUCCESS
+
+    def _walls(self) -> frozenset[object]:
+        """What the flood depends on: the walls seen, and with unknown walls counted walls,
+        the openings seen too."""
+        known = self.map.walls.items()
+        if self.unknown == "open":
+            return frozenset(edge for edge, wall in known if wall)
+        return frozenset(known)
 
 
 class AtTarget(Leaf):
@@ -135,7 +147,7 @@ class PathProven(Leaf):
     """Succeed when the map holds a shortest path from `start` to `goal`.
 
     No unknown wall could open a shorter one: the flood over known openings reaches the
-    start as soon as the one with unknown walls open. Worked out again when walls change."""
+    start as soon as the one with unknown walls open. Worked out again when the map changes."""
 
     category = "condition"
     ports = (
@@ -153,9 +165,8 @@ class PathProven(Leaf):
         self._proven = False
 
     def update(self) -> Status:
-        known = self.map.walls
-        seen = (id(self.map), len(known), sum(known.values()))
-        if seen != self._checked:
+        seen = (self.map, self.start, self.goal, self.map.changes)  # cheap: ticked reactively
+        if not _same(seen, self._checked):
             goal = target_cells(self.goal, self.map, self.name)
             self._proven = proven(self.map, parse_cell(self.start), goal)
             self._checked = seen

@@ -19,6 +19,7 @@ from py_trees.common import Status
 from mazebot.cell_map import CellMap
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
+from mazebot.flood import Distances
 from mazebot.kinematics import Kinematics
 from mazebot.node import Leaf
 from mazebot.node_type import NodeType
@@ -45,6 +46,32 @@ class Seen(Leaf):
         return Status.SUCCESS
 
 
+class SeenInTurn(Leaf):
+    """Write the next walls of `batches` into the map, one batch a tick (a test node)."""
+
+    ports = (Entry("map", CellMap, "the map"),)
+    batches: ClassVar[list[list[tuple[tuple[int, int], int, bool]]]] = []
+    map: CellMap
+
+    def update(self) -> Status:
+        for cell, direction, wall in SeenInTurn.batches.pop(0):
+            self.map.set_wall(cell, direction, wall)
+        return Status.SUCCESS
+
+
+class KeepDistances(Leaf):
+    """Keep the distances object the flood wrote (a test node)."""
+
+    category = "condition"
+    ports = (Entry("distances", Distances, "the flood"),)
+    kept: ClassVar[list[Distances]] = []
+    distances: Distances
+
+    def update(self) -> Status:
+        KeepDistances.kept.append(self.distances)
+        return Status.SUCCESS
+
+
 class KeepCount(Leaf):
     """Keep the integer of its `count` port (a test node)."""
 
@@ -61,7 +88,7 @@ class KeepCount(Leaf):
 @pytest.fixture(scope="module")
 def registry() -> Registry:
     found = discover()
-    for node in (Seen, KeepCount):
+    for node in (Seen, SeenInTurn, KeepDistances, KeepCount):
         found.add(NodeType.leaf(node, origin=f"tests:{node.__name__}"))
     return found
 
@@ -70,6 +97,7 @@ def registry() -> Registry:
 def clean() -> None:
     Seen.walls = []
     KeepCount.kept.clear()
+    KeepDistances.kept.clear()
 
 
 def tree(*steps: str, start: str = "0,0", heading: str = "north") -> str:
@@ -179,6 +207,22 @@ def test_downhill_cells_counts_the_straight_stretch(run_tree) -> None:
     assert succeeds(run_tree, *steps, start="0,2", heading="east")  # east along the north: two
     assert not succeeds(run_tree, *steps, start="0,2", heading="south")  # back: uphill
     assert KeepCount.kept == [2, 2]
+
+
+def test_one_flood_node_floods_again_only_when_a_wall_is_seen(run_tree) -> None:
+    """One Flood ticked four times: an opening seen keeps the flood that counts unknown walls
+    open (it is the same), a wall seen makes a new one; and so does an opening turned wall."""
+    SeenInTurn.batches = [
+        [],
+        [((0, 0), EAST, False)],  # an opening: nothing changes for the optimistic flood
+        [((0, 0), NORTH, True)],  # a wall: flood again
+        [((0, 0), EAST, True)],  # the opening was a wall after all: flood again
+    ]
+    body = "Sequence: [SeenInTurn, {Flood: {target: '0,2'}}, KeepDistances]"
+    assert succeeds(run_tree, f"Repeat: {{num_cycles: 4, child: {{{body}}}}}")
+    first, same, walled, both = KeepDistances.kept
+    assert same is first and walled is not first and both is not walled
+    assert (first.of((0, 0)), walled.of((0, 0)), both.of((0, 0))) == (2, 4, None)
 
 
 # -- load-time errors
