@@ -27,7 +27,8 @@ def format_table(
     per-trial table short."""
     sections = []
     for summary in summaries:
-        trials = [r for r in rows if (r.tree, r.maze) == (summary.tree, summary.maze)]
+        key = (summary.tree, summary.maze_set, summary.maze)
+        trials = [r for r in rows if (r.tree, r.maze_set, r.maze) == key]
         shown = trials if max_rows is None else trials[:max_rows]
         table = [["Trial", "Result", "Time", "Remarks"]]
         table += [[str(r.trial), _result_word(r), _time(r), _remarks(r)] for r in shown]

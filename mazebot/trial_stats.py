@@ -31,6 +31,7 @@ class MazeSummary:
     causes: list[CauseGroup] = field(default_factory=list)  # the cause table, Table 1's shape
     cause_grid: dict[str, dict[str, int]] = field(default_factory=dict)  # cause -> turn -> n
     tree: str = ""
+    maze_set: str = ""
 
 
 @dataclass(frozen=True)
@@ -48,14 +49,14 @@ class CauseGroup:
 
 
 def summarise(rows: Sequence[TrialRow]) -> list[MazeSummary]:
-    """One summary per tree and maze, in the order they first appear in the rows."""
-    by_maze: dict[tuple[str, str], list[TrialRow]] = {}
+    """One summary per tree, maze set and maze, in the order they first appear in the rows."""
+    by_maze: dict[tuple[str, str, str], list[TrialRow]] = {}
     for row in rows:
-        by_maze.setdefault((row.tree, row.maze), []).append(row)
-    return [_summary(maze, trials, tree) for (tree, maze), trials in by_maze.items()]
+        by_maze.setdefault((row.tree, row.maze_set, row.maze), []).append(row)
+    return [_summary(key[2], trials, *key[:2]) for key, trials in by_maze.items()]
 
 
-def _summary(maze: str, rows: list[TrialRow], tree: str = "") -> MazeSummary:
+def _summary(maze: str, rows: list[TrialRow], tree: str = "", maze_set: str = "") -> MazeSummary:
     wins = [r for r in rows if r.succeeded]
     failures = Counter(r.outcome for r in rows if not r.succeeded)
     return MazeSummary(
@@ -72,6 +73,7 @@ def _summary(maze: str, rows: list[TrialRow], tree: str = "") -> MazeSummary:
         causes=cause_groups(rows),
         cause_grid=cause_grid(rows),
         tree=tree,
+        maze_set=maze_set,
     )
 
 

@@ -224,3 +224,17 @@ def test_group_causes_count_the_failures_cause_or_outcome() -> None:
     (g,) = group_summaries(rows)
     assert g.causes == {"sensor misread": 2, "hung": 1, "loop": 1}
     assert (g.successes, g.n, g.faults) == (1, 5, 1)
+
+
+def test_a_csv_that_cannot_be_written_is_exit_3_after_the_table(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["trials", "hill_climb", "--backend", "mock", "--maze", str(tmp_path), "-n", "1"]
+    (tmp_path / "a.yaml").write_text((ROOT / "mazes" / "paper.yaml").read_text(), "utf-8")
+    out_csv = tmp_path / "no such folder" / "t.csv"
+    assert main([*args, "--no-progress", "--csv", str(out_csv)]) == 3
+    out, err = capsys.readouterr()
+    assert "| hill_climb.yaml | " + str(tmp_path) in out  # the folder is the maze set
+    assert (
+        err.startswith(f"mazebot: error: {out_csv}: cannot write the CSV") and err.count("\n") == 1
+    )
