@@ -18,6 +18,7 @@ from __future__ import annotations
 import glob
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -152,8 +153,8 @@ def _size(text: str, size: str) -> tuple[int, int]:
     return cols, rows
 
 
-def _choice(text: str, key: str, value: str, choices: object) -> str:
-    options = list(choices)  # type: ignore[call-overload]
+def _choice(text: str, key: str, value: str, choices: Iterable[str]) -> str:
+    options = list(choices)
     if value not in options:
         raise _error(text, f"{key}: {unknown(key, value, options)}")
     return value

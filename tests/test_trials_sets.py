@@ -238,3 +238,24 @@ def test_a_csv_that_cannot_be_written_is_exit_3_after_the_table(
     assert (
         err.startswith(f"mazebot: error: {out_csv}: cannot write the CSV") and err.count("\n") == 1
     )
+
+
+def test_the_chart_has_a_rate_with_its_interval_and_a_box_per_tree_and_maze_set() -> None:
+    from mazebot.trial_plot import figure
+
+    rows = [
+        row(tree="a.yaml", maze_set="s", path_cells=12, route_cells=10, path_ratio=1.2),
+        row("collision", tree="a.yaml", maze_set="s"),
+        row("loop", tree="b.yaml", maze_set="s"),  # no success: an empty box
+    ]
+    groups = group_summaries(rows)
+    rates, ratios = figure(rows, groups).axes
+    labels = [t.get_text() for t in rates.get_yticklabels()]
+    assert labels == ["a.yaml\ns", "b.yaml\ns"]
+    dots = [bar.lines[0] for bar in rates.containers]  # each error bar's data point
+    assert [(float(d.get_xdata()[0]), float(d.get_ydata()[0])) for d in dots] == [(0.5, 0), (0, 1)]
+    spans = [bar.lines[2][0].get_segments()[0] for bar in rates.containers]  # the intervals
+    ends = [x for span in spans for x in (span[0][0], span[1][0])]
+    assert ends == pytest.approx([x for g in groups for x in g.interval])
+    medians = [line for line in ratios.get_lines() if line.get_color() == "C1"]
+    assert [float(m.get_xdata()[0]) for m in medians[:1]] == [1.2]
