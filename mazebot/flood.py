@@ -42,16 +42,28 @@ def passable(maze_map: CellMap, cell: Cell, direction: int, unknown_open: bool) 
 
 
 def flood(maze_map: CellMap, targets: Iterable[Cell], unknown_open: bool = True) -> Distances:
-    """Every cell's distance in cells to the nearest of `targets` over the map's walls."""
+    """Every cell's distance in cells to the nearest of `targets` over the map's walls.
+
+    It reads the walls as CellMap keeps them, each under the east or north side of its
+    cell (CellMap.wall without a call a step: a flood runs at every cell of a run)."""
+    cols, rows, walls = maze_map.cols, maze_map.rows, maze_map.walls
     goal = frozenset(t for t in targets if maze_map.inside(t))
     cells = dict.fromkeys(goal, 0)
     queue = deque(goal)
     while queue:
         cell = queue.popleft()
+        col, row = cell
         step = cells[cell] + 1
-        for direction, (dx, dy) in enumerate(STEPS):
-            near = (cell[0] + dx, cell[1] + dy)
-            if near not in cells and passable(maze_map, cell, direction, unknown_open):
+        for near, edge in (
+            ((col + 1, row), (cell, 0)),
+            ((col, row + 1), (cell, 1)),
+            ((col - 1, row), ((col - 1, row), 0)),
+            ((col, row - 1), ((col, row - 1), 1)),
+        ):
+            if near in cells or not (0 <= near[0] < cols and 0 <= near[1] < rows):
+                continue
+            wall = walls.get(edge)
+            if wall is False or (unknown_open and wall is None):
                 cells[near] = step
                 queue.append(near)
     return Distances(cells, goal, unknown_open)
