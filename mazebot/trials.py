@@ -1,9 +1,10 @@
 """`mazebot trials`: many seeded runs of each tree on each maze, in parallel, summarised like
 the paper's Table 1 and per tree and maze set (mazebot.maze_sets).
 
-Every tree runs on every maze of every set, n trials each. Trial i (from 1) of a maze runs with seed `seed + i - 1`, so trial 1 is `mazebot run --seed
-SEED` and any row can be replayed alone with its seed. The inputs are checked once, in this
-process, before any trial starts.
+Every tree runs on every maze of every set, n trials each. Trial i (from 1) of a maze runs
+with seed `seed + i - 1`, so trial 1 is `mazebot run --seed SEED` and any row can be
+replayed alone with its seed (and a generated maze's spec as its --maze). The inputs are
+checked once, in this process, before any trial starts.
 
 Every trial runs in a worker process (one with --jobs 1; mazebot.trial_workers), each worker
 one trial at a time, with a wall-clock limit. Whatever a trial does, the batch goes on and one

@@ -191,13 +191,15 @@ def test_a_trial_without_a_result_names_its_tree_and_maze_and_the_batch_goes_on(
     tmp_path: Path,
 ) -> None:
     broken = trap_tree(trap, at=1, action="raise")
-    sets: list[MazeSet | str | None] = [None]
+    sets: list[MazeSet | str | None] = list(maze_sets(["generate:4x4,seed=9"], tmp_path))
     rows = run_trials(
         RunSettings(tree=HILL, backend="mock"), sets, n=2, progress=False, trees=[HILL, broken]
     )
     assert len(rows) == 4 and [r.tree for r in rows] == [HILL, HILL, broken, broken]
     (error,) = [r for r in rows if r.faulted]
     assert error.reproduce is not None and shlex.split(error.reproduce)[2] == broken
+    assert error.reproduce.endswith(" --seed 1 --backend mock --maze generate:4x4,seed=9")
+    assert (error.maze, error.maze_set) == ("generate:4x4,seed=9", "generate:4x4,seed=9")
     text = format_report(rows, summarise(rows), group_summaries(rows))
     assert f"reproduce: {error.reproduce}" in text and "Trials without a result" in text
 
