@@ -2,12 +2,13 @@
 # a target over the walls seen so far, unknown walls counted open; at each cell the robot
 # senses the walls, floods again if it saw a new one, and moves to the neighbour one step
 # closer: straight on first, then left, right, back. Phases: explore to the goal; explore
-# back to the start (and on to the goal again, up to $prove_legs round trips) until the
-# shortest path is proven (no unknown wall could make a shorter one), then return to the
-# start by known cells; then a speed run from the start along the
-# shortest known path (unknown walls counted walls), straight stretches driven as one
-# drive, at $run_speed_cm_s. The tree ends its own run: reaching the goal the first time
-# does not end it (ends_own_run). docs/algorithms.md shows it at work.
+# back to the start and on to the goal again (up to $prove_legs round trips) until the
+# shortest path is proven (no unknown wall could make a shorter one); return to the start
+# by known cells; then a speed run from the start along the shortest known path (unknown
+# walls counted walls), each straight stretch one drive, at $run_speed_cm_s. The tree ends
+# its own run (ends_own_run): reaching the goal the first time does not end it. Loops are
+# checked at each cell, not reactively, so a tick costs what the wall follower's does.
+# docs/algorithms.md shows it at work.
 description: Flood fill with exploration back to the start and a speed run.
 
 include: [lib/cell_motion.yaml]
@@ -30,28 +31,45 @@ trees:
       - SubTree: {id: Explore, _autoremap: true, target: $start_cell, unknown: wall}
       - SubTree: {id: SpeedRun, _autoremap: true}
 
-  Prove:                         # explore back to the start and on to the goal, again and
-    ForceSuccess:                # again, until the shortest path is proven (else run the
-      RetryUntilSuccessful:      # shortest known)
+  Prove:                         # round trips start to goal until the shortest path is
+    ForceSuccess:                # proven (else the speed run takes the shortest known)
+      RetryUntilSuccessful:
         num_attempts: $prove_legs
         child:
-          ReactiveFallback:
+          Sequence:
+            - SubTree: {id: ExploreUntilProven, _autoremap: true, target: $start_cell}
+            - SubTree: {id: ExploreUntilProven, _autoremap: true, target: $goal}
             - PathProven: {start: $start_cell, goal: $goal}
-            - Sequence:
-                - SubTree: {id: Explore, _autoremap: true, target: $start_cell, unknown: open}
-                - SubTree: {id: Explore, _autoremap: true, target: $goal, unknown: open}
-                - PathProven: {start: $start_cell, goal: $goal}
 
-  Explore:                       # to `target`: sense, flood, one cell downhill, until there
+  Explore:                       # to `target`: at each cell, unless there, a step downhill
     Sequence:
       - Flood: {target: "{target}", unknown: "{unknown}"}
-      - ReactiveFallback:
-          - AtTarget
+      - Fallback:
           - KeepRunningUntilFailure:
               Sequence:
-                - SenseWalls
-                - Flood: {target: "{target}", unknown: "{unknown}"}
-                - SubTree: {id: StepDownhill, _autoremap: true}
+                - Inverter: AtTarget
+                - SubTree: {id: Step, _autoremap: true}
+          - AtTarget             # the loop ended there, else it found no way on
+
+  ExploreUntilProven:            # Explore, unknown walls open, until there or proven
+    Sequence:
+      - Flood: {target: "{target}", unknown: open}
+      - Fallback:
+          - KeepRunningUntilFailure:
+              Sequence:
+                - Inverter:
+                    Fallback:
+                      - AtTarget
+                      - PathProven: {start: $start_cell, goal: $goal}
+                - SubTree: {id: Step, _autoremap: true, unknown: open}
+          - AtTarget
+          - PathProven: {start: $start_cell, goal: $goal}
+
+  Step:                          # sense the cell, flood again if a wall is new, move downhill
+    Sequence:
+      - SenseWalls
+      - Flood: {target: "{target}", unknown: "{unknown}"}
+      - SubTree: {id: StepDownhill, _autoremap: true}
 
   StepDownhill:                  # one cell toward the lowest neighbour: ahead first
     Fallback:
@@ -71,19 +89,21 @@ trees:
   SpeedRun:                      # from the start along the shortest known path, fast
     Sequence:
       - Flood: {target: $goal, unknown: wall}
-      - ReactiveFallback:
-          - AtTarget
+      - Fallback:
           - KeepRunningUntilFailure:
-              Fallback:
-                - Sequence:      # the whole straight stretch ahead in one drive
-                    - DownhillCells: {cells: "{run_cells}"}
-                    - DriveCells: {cells: "{run_cells}", speed_cm_s: $run_speed_cm_s}
-                - Sequence:
-                    - Downhill: {side: left}
-                    - TurnTo: {to: left, speed_deg_s: $run_turn_speed_deg_s}
-                - Sequence:
-                    - Downhill: {side: right}
-                    - TurnTo: {to: right, speed_deg_s: $run_turn_speed_deg_s}
-                - Sequence:
-                    - Downhill: {side: back}
-                    - TurnTo: {to: back, hand: $hand, speed_deg_s: $run_turn_speed_deg_s}
+              Sequence:
+                - Inverter: AtTarget
+                - Fallback:
+                    - Sequence:  # the whole straight stretch ahead in one drive
+                        - DownhillCells: {cells: "{run_cells}"}
+                        - DriveCells: {cells: "{run_cells}", speed_cm_s: $run_speed_cm_s}
+                    - Sequence:
+                        - Downhill: {side: left}
+                        - TurnTo: {to: left, speed_deg_s: $run_turn_speed_deg_s}
+                    - Sequence:
+                        - Downhill: {side: right}
+                        - TurnTo: {to: right, speed_deg_s: $run_turn_speed_deg_s}
+                    - Sequence:
+                        - Downhill: {side: back}
+                        - TurnTo: {to: back, hand: $hand, speed_deg_s: $run_turn_speed_deg_s}
+          - AtTarget
