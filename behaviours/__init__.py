@@ -4,6 +4,8 @@
 """
 
 from mazebot.behaviours.cell_motion import DriveCells, TurnTo
+from mazebot.behaviours.checked_turns import TurnChecked
+from mazebot.behaviours.filtering import MedianGreater
 from mazebot.behaviours.flood import AtTarget, Downhill, DownhillCells, Flood, PathProven
 from mazebot.behaviours.map_conditions import AtGoal, TurnCount, Visited, WallAt
 from mazebot.behaviours.mapping import SenseWalls, StartMap
@@ -21,10 +23,12 @@ NODES = (
     DriveUntil,
     DriveDistance,
     Turn,
+    TurnChecked,
     Stop,
     SensorBelow,
     SensorAbove,
     SensorGreater,
+    MedianGreater,
     OutOfMaze,
     ReadSensor,
     StartMap,

@@ -7,6 +7,7 @@ kinematics; near the target the speed falls off so the robot stops on the mark.
 from __future__ import annotations
 
 from mazebot.behaviours.action import Action, timeout_port
+from mazebot.behaviours.filtering import Window, enough, median_with
 from py_trees.common import Status
 
 from mazebot.node import Leaf
@@ -28,24 +29,47 @@ class DriveUntil(Action):
         In("sensor", str, "front", doc="sensor to watch", sensor=True),
         In("below_cm", float, unit="cm", doc="succeed when the sensor reads less than this"),
         In("speed_cm_s", float, 10.0, "cm/s", "forward speed (negative drives backwards)"),
+        In(
+            "median_s",
+            float,
+            0.0,
+            "s",
+            "decide on the median of the readings of this long (0: each reading alone)",
+            low=0,
+        ),
         timeout_port(60.0),
     )
     sensor: str
     below_cm: float
     speed_cm_s: float
+    median_s: float
 
     def initialise(self) -> None:
         super().initialise()
         self.moving = False
+        self.window = Window(self.median_s)
 
     def step(self) -> Status:
-        sensor, below = self.sensor, self.below_cm
-        if self.ctx.decide(self.name, (sensor,), lambda r: r[sensor] < below):
+        if self._close():
             return Status.SUCCESS
         if not self.moving:
             self.ctx.drive(self.speed_cm_s)
             self.moving = True
         return Status.RUNNING
+
+    def _close(self) -> bool:
+        """The sensor reads below the distance: this tick's reading, or the median of the
+        last `median_s` (a lone misread then neither stops the robot nor keeps it going)."""
+        sensor, below = self.sensor, self.below_cm
+        if self.median_s <= 0:
+            return self.ctx.decide(self.name, (sensor,), lambda r: r[sensor] < below)
+        now = self.ctx.now()
+        prior = self.window.prior(now)
+        close = enough(prior) and self.ctx.decide(
+            self.name, (sensor,), lambda r: median_with(prior, r[sensor]) < below
+        )
+        self.window.add(now, self.ctx.distance(sensor))
+        return close
 
 
 class ByOdometry(Action):

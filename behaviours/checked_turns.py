@@ -1,0 +1,362 @@
+"""Checked turns: turn by the wheels, then ask the sensors whether the body followed.
+
+The wheels' tachos count a full turn when the tyres slip and the body turns less (the
+paper's "incomplete turn"); only the sensors can tell. Standing still before a quarter or
+half turn, the robot measures each sensor (medians, so a misread is outvoted); the turn
+moves each wall it saw to another sensor (after a right turn the wall ahead is on the
+left), so the readings predict what the sensors should read after it. When the nearest
+such wall is not where predicted, the turn fell short: the robot sweeps on in the turn's
+direction with that sensor on the wall, and turns back to the middle of the stretch where
+it read the wall nearest, square to it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from mazebot.behaviours.action import Action, timeout_port
+from mazebot.behaviours.filtering import Window, enough, median_with
+from mazebot.behaviours.mapping import SENSOR_PORTS, median
+from mazebot.behaviours.motion import TOLERANCE, approach_speed
+from py_trees.common import Status
+
+from mazebot.context import RunContext
+from mazebot.ports import In, Port
+
+DEFAULT_HEADINGS = {"front": 0.0, "left": 90.0, "right": -90.0}
+"""Where the sensors of the cell ports look, for a robot without mounts in its context."""
+SWEEP_WINDOW_S = 0.25
+"""The readings of a sweep are medians of this long (a misread is two ticks of five)."""
+ECHO_LAG_S = 0.1
+"""How old a reading is, about: an EV3 ultrasonic sensor measures ten times a second."""
+SWEEPS = 2
+"""Sweeps a completion may take: the first may slip as the turn did."""
+RISE_CM = 1.0
+"""A valley ends when its readings have risen this much (or `PLATEAU`) above its bottom."""
+PLATEAU = 0.03
+"""Readings within this share of the nearest reading of a sweep are square to the wall."""
+
+CHECK_PORTS: tuple[Port, ...] = (
+    In("tolerance_cm", float, 2.0, "cm", "a wall this close to where predicted: turned", low=0),
+    In("wall_within_cm", float, 60.0, "cm", "walls nearer than this before the turn are checked"),
+    In("settle_s", float, 0.5, "s", "how long to measure before and after the turn", low=0),
+    In("sweep_speed_deg_s", float, 60.0, "deg/s", "turn rate when completing a turn", low=1),
+    In("sweep_deg", float, 120.0, "deg", "the farthest a completion sweeps", low=0),
+)
+"""The ports of the check, shared by every node that checks its turns."""
+
+
+@dataclass(frozen=True)
+class Expect:
+    """A wall seen before the turn: which sensor should read it after, and at what."""
+
+    sensor: str
+    cm: float
+    lateral_cm: float = 0.0  # how far the sensor sits to the left of its line of sight
+
+
+def _look(ctx: RunContext, sensor: str, role: str) -> tuple[float, float, float]:
+    """A sensor's heading on the robot, how far out along it the sensor sits, and how far
+    to the left of the line through the axle along it (which makes its readings of a wall
+    lopsided as the robot turns)."""
+    mount = ctx.mounts.get(sensor)
+    if mount is None:
+        return DEFAULT_HEADINGS[role], 0.0, 0.0
+    angle = math.radians(mount.heading_deg)
+    c, s = math.cos(angle), math.sin(angle)
+    return mount.heading_deg, mount.x_cm * c + mount.y_cm * s, mount.x_cm * s - mount.y_cm * c
+
+
+def expectations(
+    ctx: RunContext,
+    sensors: Mapping[str, str],
+    angle_deg: float,
+    before: Mapping[str, float],
+    within_cm: float,
+) -> list[Expect]:
+    """Where the walls read `before` should be read after turning `angle_deg`, nearest
+    first. `sensors` maps front, left, right to the robot's sensor names."""
+    looks = {name: _look(ctx, name, role) for role, name in sensors.items()}
+    found: list[Expect] = []
+    for after, (heading_a, out_a, lateral) in looks.items():
+        for seen, (heading_b, out_b, _) in looks.items():
+            off = (heading_a + angle_deg - heading_b + 180.0) % 360.0 - 180.0
+            if abs(off) < 1.0 and before[seen] < within_cm:
+                found.append(Expect(after, before[seen] + out_b - out_a, lateral))
+    return sorted(found, key=lambda e: e.cm)
+
+
+def rise_cm(low: float) -> float:
+    """How far readings must rise above a valley's bottom to end it: clear of the noise and
+    of the lopsided readings of a sensor set to the side."""
+    return max(RISE_CM, low * PLATEAU)
+
+
+class Sweep:
+    """The readings of one sensor as the robot turns on, looking for the predicted wall: a
+    valley of readings (they fall as the wall comes square and rise again past it) whose
+    bottom is near the predicted distance. Medians, so a misread makes no valley."""
+
+    def __init__(self, window_s: float, expected: float, band: float, lateral: float) -> None:
+        self.window = Window(window_s)
+        self.headings = Window(window_s)
+        self.expected, self.band, self.lateral = expected, band, lateral
+        self.peak = -math.inf  # the highest median since the last valley
+        self.valley: list[tuple[float, float]] = []  # (heading, median) since the fall began
+        self.found: float | None = None  # the heading square to the wall, once known
+
+    def median(self, now: float, reading: float) -> float | None:
+        """This tick's median with the earlier readings (None: too few yet)."""
+        prior = self.window.prior(now)
+        return median_with(prior, reading) if enough(prior) else None
+
+    def ends(self, reading: float | None) -> bool:
+        """Whether this median ends a valley at the predicted wall: past square to it (the
+        readings rise again, or another wall comes nearer)."""
+        if reading is None or not self.valley:
+            return False
+        low = min(m for _, m in self.valley)
+        return abs(low - self.expected) <= self.band and self._left(low, reading)
+
+    def _left(self, low: float, reading: float) -> bool:
+        """Whether a reading is out of the valley whose bottom is `low`."""
+        return reading > low + rise_cm(low) or reading < self.expected - self.band
+
+    def add(self, now: float, heading: float, reading: float) -> None:
+        middle = self.median(now, reading)
+        past = self.headings.prior(now)
+        self.window.add(now, reading)
+        self.headings.add(now, heading)
+        if middle is None:
+            return
+        at = median([*past, heading])  # the median belongs to the middle of its window
+        if self.ends(middle):
+            self.found = self._square()
+        elif self.valley and self._left(min(m for _, m in self.valley), middle):
+            self.valley, self.peak = [], middle  # a valley elsewhere: look on
+        elif self.valley or middle < self.peak * (1 - PLATEAU):
+            self.valley.append((at, middle))
+        else:
+            self.peak = max(self.peak, middle)
+
+    def _square(self) -> float:
+        """The heading in the middle of the valley's readings near its bottom. A sensor set
+        to the side of its line of sight comes nearer the wall on one side of square: its
+        readings are corrected for that about the estimate, which is then made again."""
+        square = self._middle(self.valley)
+        for _ in range(3):
+            corrected = [
+                (h, m + self.lateral * math.sin(math.radians(h - square))) for h, m in self.valley
+            ]
+            square = self._middle(corrected)
+        return square
+
+    @staticmethod
+    def _middle(valley: Sequence[tuple[float, float]]) -> float:
+        low = min(m for _, m in valley)
+        headings = [h for h, m in valley if m <= low * (1 + PLATEAU)]
+        return (headings[0] + headings[-1]) / 2
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """How a turn is checked and completed (the values of `CHECK_PORTS`)."""
+
+    tolerance_cm: float
+    wall_within_cm: float
+    settle_s: float
+    sweep_speed_deg_s: float
+    sweep_deg: float
+
+    @classmethod
+    def of(cls, node: object) -> CheckSettings:
+        return cls(*(getattr(node, port.name) for port in CHECK_PORTS))
+
+
+class CheckedTurn:
+    """The phases of one checked turn, ticked by the node that owns it: measure, turn by the
+    wheels, measure, and if the nearest wall is not where predicted, complete the turn."""
+
+    def __init__(
+        self,
+        name: str,
+        ctx: RunContext,
+        sensors: Mapping[str, str],
+        turn: tuple[float, float, float],
+        settings: CheckSettings,
+    ) -> None:
+        """`turn`: the wheels' target (deg, CCW positive), the cruising rate, and the
+        nominal angle the walls move by (a multiple of 90 to be checked)."""
+        self.name, self.ctx, self.sensors, self.settings = name, ctx, dict(sensors), settings
+        self.target, self.cruise, self.nominal = turn
+        self.start_deg = ctx.odometry()
+        self.expects: list[Expect] = []  # the walls read before the turn, nearest first
+        self.expect: Expect | None = None  # the one a completion squares up to
+        self.sweep = Sweep(settings.settle_s, math.nan, 0.0, 0.0)
+        self.sweep_from = self.goal = 0.0
+        self.completed = False  # the sensors found the turn short and it was completed
+        self.sweeps = 0
+        self._enter("before")
+
+    def _enter(self, phase: str) -> None:
+        self.phase, self.phase_s = phase, self.ctx.now()
+        goal = self.goal if phase == "back" else self.target
+        self.direction = 1.0 if goal >= self.heading() else -1.0
+        self.windows = {s: Window(self.settings.settle_s + 1.0) for s in self.sensors.values()}
+
+    def heading(self) -> float:
+        """How far the wheels have turned since the turn began (deg, CCW positive)."""
+        left, right = self.ctx.odometry()
+        return self.ctx.kinematics.heading_change_deg(
+            left - self.start_deg[0], right - self.start_deg[1]
+        )
+
+    def step(self) -> Status:
+        return {
+            "before": self._before,
+            "turn": self._turn,
+            "after": self._after,
+            "sweep": self._sweep,
+            "back": self._back,
+        }[self.phase]()
+
+    def _measured(self) -> bool:
+        """Read every sensor standing still; True once they have been read for `settle_s`."""
+        now = self.ctx.now()
+        for sensor, window in self.windows.items():
+            window.add(now, self.ctx.distance(sensor))
+        return now - self.phase_s >= self.settings.settle_s
+
+    def _before(self) -> Status:
+        if not self._measured():
+            return Status.RUNNING
+        before = {s: median(w.values()) for s, w in self.windows.items()}
+        self.expects = expectations(
+            self.ctx, self.sensors, self.nominal, before, self.settings.wall_within_cm
+        )
+        self._enter("turn")
+        return self._turn()
+
+    def _toward(self, goal: float, cruise: float) -> bool:
+        """Turn toward a wheel heading; False once there or past it (and stopped): the
+        tachos count whole degrees, so the heading moves in steps."""
+        remaining = goal - self.heading()
+        if remaining * self.direction <= TOLERANCE:
+            self.ctx.stop()
+            return False
+        speed = approach_speed(abs(remaining), cruise)
+        self.ctx.drive(0.0, math.copysign(speed, remaining))
+        return True
+
+    def _turn(self) -> Status:
+        if self._toward(self.target, abs(self.cruise)):
+            return Status.RUNNING
+        if not self.expects:
+            return Status.SUCCESS  # no wall near to check against: the wheels have it
+        self._enter("after")
+        return Status.RUNNING
+
+    def _after(self) -> Status:
+        """Standing still after the turn: is every wall read before where it was predicted?
+        If not, the turn is completed on the nearest wall that is not."""
+        now, tolerance = self.ctx.now(), self.settings.tolerance_cm
+        sensors = tuple(dict.fromkeys(e.sensor for e in self.expects))
+        prior = {s: self.windows[s].prior(now) for s in sensors}
+        if now - self.phase_s < self.settings.settle_s or not all(map(enough, prior.values())):
+            for sensor in sensors:
+                self.windows[sensor].add(now, self.ctx.distance(sensor))
+            return Status.RUNNING
+
+        def wrong(r: Mapping[str, float]) -> list[Expect]:
+            return [
+                e
+                for e in self.expects
+                if abs(median_with(prior[e.sensor], r[e.sensor]) - e.cm) > tolerance
+            ]
+
+        if self.ctx.decide(self.name, sensors, lambda r: not wrong(r)):
+            return Status.SUCCESS
+        self.expect = wrong({s: self.ctx.distance(s) for s in sensors})[0]
+        self.completed = True
+        self._enter("sweep")
+        self._start_sweep()
+        return Status.RUNNING
+
+    def _start_sweep(self) -> None:
+        assert self.expect is not None
+        band = self.settings.tolerance_cm + self.expect.cm * PLATEAU
+        self.sweep = Sweep(SWEEP_WINDOW_S, self.expect.cm, band, self.expect.lateral_cm)
+        self.sweep_from = self.heading()
+        self.sweeps += 1
+
+    def _sweep(self) -> Status:
+        """Turn on in the turn's direction until the sensor has passed square to the wall."""
+        assert self.expect is not None
+        sensor, sweep = self.expect.sensor, self.sweep
+        now, heading = self.ctx.now(), self.heading()
+        done = self.ctx.decide(
+            self.name, (sensor,), lambda r: sweep.ends(sweep.median(now, r[sensor]))
+        )
+        sweep.add(now, heading, self.ctx.distance(sensor))
+        if not done and abs(heading - self.sweep_from) >= self.settings.sweep_deg:
+            if self.sweeps < SWEEPS:  # no wall where predicted: the sweep slipped too?
+                self._start_sweep()
+                self.ctx.stop()  # a new turn: the tyres grip again
+                return Status.RUNNING
+            done = True
+        if done:
+            found = sweep.found
+            if found is None:  # never square to it: trust the wheels
+                self.goal = self.sweep_from
+            else:  # a reading comes from an echo a moment old: square was a little earlier
+                lag = self.settings.sweep_speed_deg_s * ECHO_LAG_S
+                self.goal = found - math.copysign(lag, self.target)
+            self._enter("back")
+            return self._back()
+        self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self.target))
+        return Status.RUNNING
+
+    def _back(self) -> Status:
+        """Turn back to the heading square to the wall (or, without one, the wheels')."""
+        if self._toward(self.goal, self.settings.sweep_speed_deg_s):
+            return Status.RUNNING
+        return Status.SUCCESS
+
+
+class TurnChecked(Action):
+    """Turn in place by a signed angle, checked by the sensors and completed if it fell short.
+
+    A turn of a multiple of 90 degrees is checked against the walls read before it (the
+    paper's incomplete turn: the wheels turned 90, the body less); other angles are turned
+    by the wheels alone."""
+
+    ports = (
+        In("angle_deg", float, unit="deg", doc="how far to turn; positive is counter-clockwise"),
+        In("speed_deg_s", float, 45.0, "deg/s", "cruising turn rate", low=1),
+        *SENSOR_PORTS,
+        *CHECK_PORTS,
+        timeout_port(30.0),
+    )
+    angle_deg: float
+    speed_deg_s: float
+    front: str
+    left: str
+    right: str
+
+    def initialise(self) -> None:
+        super().initialise()
+        sensors = {"front": self.front, "left": self.left, "right": self.right}
+        quarters = self.angle_deg / 90.0
+        nominal = self.angle_deg if quarters == round(quarters) else math.nan
+        turn = (self.angle_deg, self.speed_deg_s, nominal)
+        self.check = CheckedTurn(self.name, self.ctx, sensors, turn, CheckSettings.of(self))
+
+    def step(self) -> Status:
+        return self.check.step()
+
+    def terminate(self, new_status: Status) -> None:
+        super().terminate(new_status)
+        if new_status == Status.SUCCESS:
+            self.ctx.stats.turns += 1
