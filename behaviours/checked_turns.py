@@ -29,8 +29,6 @@ DEFAULT_HEADINGS = {"front": 0.0, "left": 90.0, "right": -90.0}
 """Where the sensors of the cell ports look, for a robot without mounts in its context."""
 SWEEP_WINDOW_S = 0.25
 """The readings of a sweep are medians of this long (a misread is two ticks of five)."""
-ECHO_LAG_S = 0.1
-"""How old a reading is, about: an EV3 ultrasonic sensor measures ten times a second."""
 SWEEPS = 2
 """Sweeps a completion may take: the first may slip as the turn did."""
 RISE_CM = 1.0
@@ -307,12 +305,8 @@ class CheckedTurn:
                 return Status.RUNNING
             done = True
         if done:
-            found = sweep.found
-            if found is None:  # never square to it: trust the wheels
-                self.goal = self.sweep_from
-            else:  # a reading comes from an echo a moment old: square was a little earlier
-                lag = self.settings.sweep_speed_deg_s * ECHO_LAG_S
-                self.goal = found - math.copysign(lag, self.target)
+            found = sweep.found  # None: never square to it, so trust the wheels
+            self.goal = self.target if found is None else found
             self._enter("back")
             return self._back()
         self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self.target))

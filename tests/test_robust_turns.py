@@ -1,0 +1,238 @@
+"""The robust hill climber's nodes: filtered readings and turns checked by the sensors.
+
+On the mock, scripted readings stand for what a real robot meets: one misread among good
+readings, and a turn whose wheels turned 90 degrees while the sensors say the body did not.
+In the simulator, the paper's incomplete turn is forced at one turn of the route."""
+
+from __future__ import annotations
+
+import random
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from mazebot.backends.mock import MockRobot
+from mazebot.backends.sim import SimRobot
+from mazebot.behaviours.checked_turns import Sweep, expectations
+
+from mazebot.errors import MazebotError
+from mazebot.kinematics import Kinematics
+from mazebot.maze import load_maze
+from mazebot.profile import RobotProfile
+
+ROOT = Path(__file__).resolve().parent.parent
+ROBUST = ROOT / "trees" / "hill_climb_robust.yaml"
+HILL_CLIMB = ROOT / "trees" / "hill_climb.yaml"
+PAPER = load_maze(ROOT / "mazes" / "paper.yaml")
+
+
+def one_node(node: str) -> str:
+    return f"trees:\n  Main:\n    {node}\n"
+
+
+def heading(robot: MockRobot, profile: RobotProfile) -> float:
+    return Kinematics.of(profile).heading_change_deg(*robot.wheel_positions())
+
+
+def travelled(robot: MockRobot, profile: RobotProfile) -> float:
+    return Kinematics.of(profile).travelled_cm(*robot.wheel_positions())
+
+
+# -- filtered readings
+
+
+A_LONE_MISREAD = """
+segments:
+  - sensors: {front: {after_s: [[0, 40], [1.0, 5], [1.1, 40], [3.0, 5]]}}
+"""
+"""The wall ahead reads 40 cm, one reading (at 1 s) misreads 5 cm, the wall is near at 3 s."""
+
+
+@pytest.mark.parametrize(("median_s", "stops_after_cm"), [(0.0, 10.0), (0.3, 30.0)])
+def test_a_median_front_ignores_a_lone_misread_and_stops_at_the_wall(
+    make_tree, make_mock, run_tree, paper_robot, median_s, stops_after_cm
+) -> None:
+    robot = make_mock(A_LONE_MISREAD)
+    node = f"DriveUntil: {{below_cm: 10, speed_cm_s: 10, median_s: {median_s}}}"
+    outcome = run_tree(make_tree(one_node(node)), robot)
+    assert outcome.outcome != "error"
+    # median_s 0 is the paper's node: the misread stops it after 1 s (10 cm)
+    assert travelled(robot, paper_robot) == pytest.approx(stops_after_cm, abs=3.0)
+
+
+CHOOSE = """
+trees:
+  Main:
+    Fallback:
+      - Sequence:
+          - {compare}
+          - Turn: {{angle_deg: 90}}
+      - Turn: {{angle_deg: -90}}
+"""
+
+
+@pytest.mark.parametrize(
+    ("compare", "turned"),
+    [
+        ("MedianGreater: {sensor: left, other: right, for_s: 0.5}", 90.0),
+        ("SensorGreater: {sensor: left, other: right}", -90.0),  # the paper's: misled
+    ],
+)
+def test_median_greater_compares_medians_so_one_misread_side_does_not_choose(
+    make_tree, make_mock, run_tree, paper_robot, compare, turned
+) -> None:
+    # The left is the larger, but its first reading misreads 5 cm.
+    scenario = """
+segments:
+  - sensors: {left: {after_s: [[0, 5], [0.1, 40]]}, right: 20}
+    ends_after_turn_deg: 85
+  - sensors: {}
+"""
+    robot = make_mock(scenario)
+    run_tree(make_tree(CHOOSE.format(compare=compare)), robot)
+    assert heading(robot, paper_robot) == pytest.approx(turned, abs=1.0)
+
+
+# -- checked turns
+
+
+def turn_scenario(after: str, sweep: str = "15") -> str:
+    """Before the turn, the wall ahead at 15 cm and the right open; `after`: what the left
+    sensor reads once the wheels have turned 90 degrees right (the wall ahead, now on the
+    left, at 15 cm if the body followed); then, 20 degrees further on, `sweep`."""
+    return f"""
+segments:
+  - sensors: {{front: 15, left: 9, right: 200}}
+    ends_after_turn_deg: 89.5
+  - sensors: {{front: 200, left: {after}, right: 200}}
+    ends_after_turn_deg: 20
+  - sensors: {{front: 200, left: {sweep}, right: 200}}
+"""
+
+
+def test_a_turn_the_sensors_confirm_is_the_wheels_turn(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    robot = make_mock(turn_scenario(after="15"))
+    outcome = run_tree(make_tree(one_node("TurnChecked: {angle_deg: -90}")), robot)
+    assert outcome.turns == 1
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
+
+
+def test_a_short_turn_is_turned_on_until_square_to_the_wall_it_left_ahead(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # After the wheels' 90 degrees the left sensor does not see the wall (the body turned
+    # short); turning on, the wall comes square (15 cm) and then falls away again (18 cm).
+    sweep = "{after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]}"
+    robot = make_mock(turn_scenario(after="40", sweep=sweep))
+    outcome = run_tree(make_tree(one_node("TurnChecked: {angle_deg: -90}")), robot)
+    assert outcome.turns == 1  # one turn, completed, not two
+    turned = -heading(robot, paper_robot)
+    assert 110.0 < turned < 160.0  # on beyond the wheels' 90, to the middle of the valley
+    assert robot.commands[-1].left_deg_s == robot.commands[-1].right_deg_s == 0
+
+
+def test_a_short_turn_with_no_wall_in_sight_trusts_the_wheels_in_the_end(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    robot = make_mock(turn_scenario(after="40", sweep="40"))
+    outcome = run_tree(make_tree(one_node("TurnChecked: {angle_deg: -90}")), robot)
+    assert outcome.turns == 1
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=2.0)
+
+
+def test_a_turn_with_no_wall_near_is_not_checked(make_tree, make_mock, run_tree, paper_robot):
+    robot = make_mock("segments:\n  - sensors: {front: 200, left: 200, right: 200}\n")
+    outcome = run_tree(make_tree(one_node("TurnChecked: {angle_deg: 90}")), robot)
+    assert outcome.turns == 1
+    assert heading(robot, paper_robot) == pytest.approx(90.0, abs=1.0)
+
+
+class _Ctx:
+    mounts: dict = {}
+
+
+@given(st.floats(5, 55), st.floats(5, 55), st.floats(5, 55))
+def test_a_quarter_turn_moves_each_wall_to_the_next_sensor(front, left, right) -> None:
+    sensors = {"front": "front", "left": "left", "right": "right"}
+    before = {"front": front, "left": left, "right": right}
+    to_right = {(e.sensor, e.cm) for e in expectations(_Ctx(), sensors, -90, before, 60)}  # type: ignore[arg-type]
+    assert to_right == {("left", front), ("front", right)}  # the right's wall now ahead
+    back = {(e.sensor, e.cm) for e in expectations(_Ctx(), sensors, 180, before, 60)}  # type: ignore[arg-type]
+    assert back == {("left", right), ("right", left)}
+
+
+@given(st.floats(-40, 40), st.floats(10, 40))
+def test_a_sweep_finds_the_middle_of_a_symmetric_valley(square, distance) -> None:
+    """Readings of a flat wall 1/cos off square (a cone of 20 degrees), every 2 degrees."""
+    import math
+
+    sweep = Sweep(0.11, distance, 2.0 + distance * 0.03, 0.0)
+    found = None
+    for i in range(80):
+        h = square + 60 - 2 * i
+        off = max(0.0, abs(h - square) - 10)
+        reading = distance / math.cos(math.radians(min(off, 60)))
+        sweep.add(i * 0.05, h, reading)
+        if sweep.found is not None:
+            found = sweep.found
+            break
+    assert found == pytest.approx(square, abs=4.0)
+
+
+# -- load-time errors
+
+
+@pytest.mark.parametrize(
+    ("node", "says"),
+    [
+        ("DriveUntil: {below_cm: 10, median_s: -1}", "at least 0"),
+        ("TurnChecked: {angle_deg: 90, left: lift}", "lift"),
+        ("TurnChecked: {angle_deg: 90, settle_s: fast}", "number"),
+        ("MedianGreater: {sensor: left, other: rigth}", "rigth"),
+        ("TurnChecked: {angel_deg: 90}", "angel_deg"),
+    ],
+)
+def test_bad_ports_are_refused_when_the_tree_loads(make_tree, node, says) -> None:
+    with pytest.raises(MazebotError) as info:
+        make_tree(one_node(node))
+    assert says in str(info.value)
+
+
+# -- the simulator: the paper's incomplete turn, forced
+
+
+class SlipAt(random.Random):
+    """The drive's dice: the in-place turn numbered `at` (from 0, a completion counted as
+    a turn) slips, no other does."""
+
+    def __init__(self, at: int) -> None:
+        super().__init__(0)
+        self.at, self.draws = at, 0
+
+    def random(self) -> float:
+        self.draws += 1
+        return 0.0 if self.draws - 1 == self.at else 0.999
+
+
+def slipping_once(profile: RobotProfile, at: int) -> SimRobot:
+    model = replace(profile.motor_model, turn_slip_probability=0.5, turn_slip_fraction=0.75)
+    robot = SimRobot(replace(profile, motor_model=model), PAPER)
+    robot.drive.rng = SlipAt(at)
+    return robot
+
+
+@pytest.mark.parametrize("at", [1, 3])
+def test_the_robust_tree_escapes_the_paper_maze_after_an_incomplete_turn(
+    make_tree, run_tree, paper_robot, at
+) -> None:
+    paper = run_tree(make_tree(HILL_CLIMB), slipping_once(paper_robot, at))
+    assert paper.outcome != "escaped"  # the paper's tree fails there: 22 of 90 degrees
+    robot = slipping_once(paper_robot, at)
+    outcome = run_tree(make_tree(ROBUST), robot, mounts=paper_robot.sensors)
+    assert outcome.details["slipped_turns"] == 1
+    assert outcome.details["faults"][0]["kind"] == "incomplete turn"
+    assert outcome.outcome == "escaped" and outcome.turns == 6
