@@ -13,6 +13,7 @@ import math
 from collections import deque
 
 from mazebot.behaviours.action import timeout_port
+from mazebot.behaviours.checked_turns import CHECK_PORTS, CheckedTurn, CheckSettings
 from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm, median
 from mazebot.behaviours.motion import ByOdometry, TurnInPlace
 from py_trees.common import Status
@@ -180,18 +181,40 @@ class TurnTo(TurnInPlace):
         ),
         In("speed_deg_s", float, 90.0, "deg/s", "cruising turn rate", low=1),
         Entry("pose", CellPose, "the pose, turned when the turn ends"),
+        In(
+            "check",
+            bool,
+            False,
+            doc="check the turn with the sensors and complete it if short (TurnChecked)",
+        ),
+        *SENSOR_PORTS,
+        *CHECK_PORTS,
         timeout_port(20.0),
     )
     to: str
     hand: str
     speed_deg_s: float
     pose: CellPose
+    check: bool
+    front: str
+    left: str
+    right: str
 
     def initialise(self) -> None:
         super().initialise()
         self.quarters = self._quarters()
         self.target = 90.0 * self.quarters - self.pose.offset_deg
         self.cruise = self.speed_deg_s
+        self.checked: CheckedTurn | None = None
+        if self.check and self.quarters:
+            sensors = {"front": self.front, "left": self.left, "right": self.right}
+            turn = (self.target, self.cruise, 90.0 * self.quarters)
+            self.checked = CheckedTurn(self.name, self.ctx, sensors, turn, CheckSettings.of(self))
+
+    def step(self) -> Status:
+        if self.checked is not None:
+            return self.checked.step()
+        return super().step()
 
     def _quarters(self) -> int:
         if self.to in DIRECTIONS:

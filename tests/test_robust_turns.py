@@ -135,6 +135,26 @@ def test_a_short_turn_is_turned_on_until_square_to_the_wall_it_left_ahead(
     assert robot.commands[-1].left_deg_s == robot.commands[-1].right_deg_s == 0
 
 
+CELL_TURN = """
+trees:
+  Main:
+    Sequence:
+      - StartMap: {{size: 5x5, cell_cm: 30, start: "2,2", heading: north, goal: exit}}
+      - TurnTo: {{to: right, check: {check}}}
+"""
+
+
+@pytest.mark.parametrize(("check", "low", "high"), [("false", 89.0, 91.0), ("true", 110.0, 160.0)])
+def test_turn_to_checks_and_completes_its_turn_only_when_asked(
+    make_tree, make_mock, run_tree, paper_robot, check, low, high
+) -> None:
+    sweep = "{after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]}"
+    robot = make_mock(turn_scenario(after="40", sweep=sweep))
+    outcome = run_tree(make_tree(CELL_TURN.format(check=check)), robot)
+    assert outcome.turns == 1
+    assert low < -heading(robot, paper_robot) < high  # unchecked: the wheels' 90 degrees
+
+
 def test_a_short_turn_with_no_wall_in_sight_trusts_the_wheels_in_the_end(
     make_tree, make_mock, run_tree, paper_robot
 ) -> None:

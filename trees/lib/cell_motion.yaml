@@ -16,6 +16,7 @@ params:
   hand: left             # the side `hand` means in TurnTo and WallAt
   cell_speed_cm_s: 20
   turn_speed_deg_s: 90
+  check_turns: false     # true: each turn is checked by the sensors and completed if short
 
 trees:
   StartCells:                    # the pose at the start, and an empty map
@@ -32,7 +33,7 @@ trees:
 
   TurnAndDrive:                  # turn to the side `to` (left, right, back, hand, away), then one cell
     Sequence:
-      - TurnTo: {to: "{to}", hand: $hand, speed_deg_s: $turn_speed_deg_s}
+      - TurnTo: {to: "{to}", hand: $hand, speed_deg_s: $turn_speed_deg_s, check: $check_turns}
       - DriveCells: {speed_cm_s: $cell_speed_cm_s}
 
   OpenAt:                        # the side `side` has no wall
