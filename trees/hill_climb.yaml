@@ -17,8 +17,6 @@ params:
   open_for_s: 0.3   # not in the paper: out of the maze when every sensor reads open space
                     # this long (a turn at a wall can lose every echo for a moment)
   clear_cm: 15      # not in the paper: then drive this far to leave the maze
-  approach: ApproachWall        # the subtrees of one pass (a variant names its own:
-  turn_toward: TurnTowardLarger # trees/hill_climb_robust.yaml)
 
 main: HillClimb
 
@@ -33,8 +31,8 @@ trees:
 
   ClimbStep:                             # one pass of the paper's loop
     Sequence:
-      - SubTree: {id: $approach}
-      - SubTree: {id: $turn_toward}
+      - SubTree: {id: ApproachWall}
+      - SubTree: {id: TurnTowardLarger}
 
   ApproachWall:                          # forward to 10 cm, stop, back off 5 cm
     Sequence:

@@ -11,19 +11,27 @@
 #     whose body did not is completed by turning on until that sensor is square to the wall.
 description: The paper's hill climber with filtered readings, re-measured decisions and checked turns.
 
-include: [hill_climb.yaml]
+include: [hill_climb.yaml]  # the paper's numbers (its params) and its trees, for reference
 
 params:
-  approach: FilteredApproach
-  turn_toward: CheckedTurnTowardLarger
   median_s: 0.3     # not in the paper: the front is the median of the last 0.3 s (3 readings)
   stop_cm: 12       # the median lags the last reading by about 0.15 s (2 cm at 15 cm/s):
                     # a median of 12 cm stops the robot where the paper's 10 cm reading did
   compare_s: 0.5    # not in the paper: each side comparison is the median of 0.5 s (5 readings)
 
-main: HillClimb
+main: RobustClimb
 
 trees:
+  RobustClimb:                           # the paper's loop, as HillClimb, with the steps below
+    Sequence:
+      - ReactiveFallback:
+          - OutOfMaze: {for_s: $open_for_s}  # every sensor reads open space: out
+          - KeepRunningUntilFailure:     # otherwise climb, one wall after another
+              Sequence:
+                - SubTree: {id: FilteredApproach}
+                - SubTree: {id: CheckedTurnTowardLarger}
+      - DriveDistance: {distance_cm: $clear_cm, speed_cm_s: $speed_cm_s}  # and drive clear
+
   FilteredApproach:                      # forward to 10 cm (the front's median), stop, back off 5 cm
     Sequence:
       - DriveUntil: {sensor: front, below_cm: $stop_cm, speed_cm_s: $speed_cm_s, median_s: $median_s}
