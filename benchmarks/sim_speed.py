@@ -18,6 +18,11 @@ temporary folder), which it escapes in 75 cells; its real-time factor beside the
 target, >= 300. The bare loop on that maze (the paper's tree shape, so a smaller tree than
 the wall follower's) is its baseline, printed without a target.
 
+And a flood-fill run: `trees/flood_fill.yaml` on a generated 16 x 16 maze with 10 % braid,
+corner to centre (`mazebot maze generate --size 16x16 --braid-pct 10 --goal centre --seed 1
+--cell-cm 30`): it explores to the centre, back, and makes its speed run, about 4 minutes
+simulated; its real-time factor beside the same target, >= 300.
+
     python benchmarks/sim_speed.py [--rounds R]
 """
 
@@ -43,6 +48,7 @@ from mazebot.session import RunSettings, run
 ROOT = Path(__file__).resolve().parent.parent
 SETTINGS = RunSettings(tree=str(ROOT / "trees" / "hill_climb.yaml"), backend="sim")
 MAZE_SEED = 11  # the left hand escapes it in 75 cells, about 4 minutes simulated
+FLOOD_SEED = 1  # flood fill enters 93 cells, its speed run 21 of them, in 262 s simulated
 
 
 @dataclass(frozen=True)
@@ -121,6 +127,39 @@ def main() -> None:
         f"mazebot/bare {cells.wall_s / cells.bare_s:.2f}, no target)"
     )
     print(verdict("16x16 maze real-time factor", cells.real_time_factor, ">= 300"))
+    walls, flood = flood_fill_run(args.rounds)
+    print(
+        f"16x16 flood fill run (flood_fill.yaml, braid 10 %, to the centre, 30 cm cells): "
+        f"{flood.outcome}, {flood.time_s:.2f} s simulated, {flood.ticks} ticks, "
+        f"speed run {flood.details.get('speed_run_cells')} of {flood.details.get('route_cells')}"
+        " cells"
+    )
+    print(
+        f"mazebot: {1000 * statistics.median(walls):.1f} ms   (median of {args.rounds}; "
+        f"fastest round {1000 * min(walls):.1f} ms)"
+    )
+    print(verdict("16x16 flood fill real-time factor", flood.time_s / min(walls), ">= 300"))
+
+
+def flood_fill_run(rounds: int) -> tuple[list[float], Outcome]:
+    """The wall times of the flood-fill run on its generated maze, `rounds` times, and its
+    outcome (no bare loop beside it: the bare loop has the paper's tree shape)."""
+    with tempfile.TemporaryDirectory(prefix="sim-speed-") as folder:
+        maze = Path(folder) / f"centre_16x16_braid10_seed{FLOOD_SEED}.yaml"
+        generated = generate(16, 16, braid_pct=10, goal="centre", seed=FLOOD_SEED)
+        write_text(maze, render(generated, maze, "sim_speed", 30.0))
+        settings = RunSettings(
+            tree=str(ROOT / "trees" / "flood_fill.yaml"),
+            maze=str(maze),
+            robot=str(ROOT / "robots" / "ev3_paper.yaml"),
+            time_limit_s=3000.0,
+        )
+        ours: list[float] = []
+        for _ in range(rounds):
+            start = time.perf_counter()
+            outcome = run(settings)
+            ours.append(time.perf_counter() - start)
+    return ours, outcome
 
 
 if __name__ == "__main__":

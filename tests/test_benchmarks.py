@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
                 "real-time factor": ">= 300",
                 "mazebot/bare": "<= 1.3",
                 "16x16 maze real-time factor": ">= 300",
+                "16x16 flood fill real-time factor": ">= 300",
             },
         ),
         (  # measurements, not timings: a tiny run of each checks that they work
