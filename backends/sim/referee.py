@@ -11,8 +11,8 @@ It samples the robot at a fixed period of simulated time and judges:
 - `stuck`: the robot moved less than `stuck_distance_cm` in `stuck_time_s`;
 - `loop`: the robot entered the same cell with the same heading (rounded to 90 degrees)
   `loop_entries` times;
-- with `goal_ends_run` off (a tree that ends its own run, `ends_own_run` in its file),
-  reaching a goal cell does not end the run and no loop is judged: the tree's success ends
+- with `goal_ends_run` off (a tree that ends its own run, `ends_own_run` in its file) in
+  a maze with goal cells, reaching one does not end the run and no loop is judged: the tree's success ends
   it, `reached_goal` if the robot is then in a goal cell, else a false exit. The run's
   details then tell the goal's first arrival (`first_goal_s`) and the last leg from the
   start cell to a goal cell, the speed run of flood fill (`speed_run_cells`, the cells it
