@@ -172,6 +172,7 @@ def tree_schema(registry: Registry) -> dict[str, Any]:
             "include": {"type": "array", "items": {"type": "string"}},
             "params": {"type": "object", "additionalProperties": scalar},
             "main": {"type": "string"},
+            "ends_own_run": {"type": "boolean"},
             "trees": {
                 "type": "object",
                 "additionalProperties": {"$ref": "#/$defs/node"},

@@ -206,7 +206,7 @@ def test_validate_gives_the_did_you_mean_that_run_gives(tmp_path, capsys) -> Non
     assert validated.err.splitlines() == [
         f"mazebot: error: {tree}:1:1: missing 'trees': a tree file defines at least one tree",
         f"mazebot: error: {tree}:3:1: unknown key 'tree' (expected one of: blackboard, "
-        "description, include, main, params, trees); did you mean 'trees'?",
+        "description, ends_own_run, include, main, params, trees); did you mean 'trees'?",
     ]
 
 
