@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import random
 import statistics
 from dataclasses import replace
 from pathlib import Path
@@ -10,6 +11,8 @@ from typing import Any
 
 import pytest
 from mazebot.backends.sim import SimRobot
+from mazebot.backends.sim.ultrasonic import Ultrasonic
+from mazebot.backends.sim.world import build_space
 
 from mazebot.errors import MazebotError
 from mazebot.maze import Maze, Pose, Wall
@@ -126,3 +129,56 @@ def test_an_unknown_sensor_is_a_clear_error() -> None:
     robot = SimRobot(QUIET, one_wall(30, 0, 0))
     with pytest.raises(MazebotError, match="did you mean 'front'"):
         robot.distance_cm("frnt")
+
+
+def _sensor(**model: Any) -> Ultrasonic:
+    """The paper's front sensor alone, with some model fields changed, facing one wall."""
+    space = build_space(one_wall(0, 0, 0))
+    mount = PROFILE.sensors["front"]
+    return Ultrasonic(mount, replace(PROFILE.ultrasonic_model, **model), space, random.Random(7))
+
+
+def _unit(deg: float) -> tuple[float, float]:
+    return math.cos(math.radians(deg)), math.sin(math.radians(deg))
+
+
+@pytest.mark.parametrize("rays", [1, 2, 3])
+def test_the_cone_s_rays_spread_evenly_about_the_sensor_s_heading(rays: int) -> None:
+    """One ray looks straight along the heading; more span the cone from edge to edge."""
+    sensor = _sensor(rays=rays, cone_deg=20.0)
+    heading = PROFILE.sensors["front"].heading_deg
+    expected = {1: [0.0], 2: [-10.0, 10.0], 3: [-10.0, 0.0, 10.0]}[rays]
+    got = [c for ray in sorted(sensor.rays) for c in ray]  # the set of rays: order is no matter
+    assert got == pytest.approx(
+        [c for ray in sorted(_unit(heading + a) for a in expected) for c in ray]
+    )
+
+
+def test_a_distance_of_exactly_the_range_is_in_range() -> None:
+    sensor = _sensor()
+    reach = PROFILE.ultrasonic_model.max_range_cm
+    assert sensor._as_read(reach) == reach
+    assert sensor._as_read(reach + 0.01) == NOTHING_IN_RANGE_CM
+
+
+def test_every_misread_is_counted() -> None:
+    sensor = _sensor(misread_probability=1.0)
+    for _ in range(5):
+        sensor.measure(0.0, 0.0, 0.0)
+    assert sensor.misreads == 5
+
+
+def test_a_sensor_draws_only_what_its_model_needs() -> None:
+    """The random streams are part of a seed's run: a noiseless sensor that never misreads
+    draws nothing, and one with noise but no misreads draws one Gaussian a reading."""
+    quiet = _sensor(noise_fraction=0.0, misread_probability=0.0)
+    before = quiet.rng.getstate()
+    quiet.measure(0.0, 0.0, 0.0)
+    assert quiet.rng.getstate() == before
+    noisy = _sensor(noise_fraction=0.05, misread_probability=0.0)
+    replay = random.Random(7)
+    for _ in range(3):
+        echo = noisy.echo_cm(0.0, 0.0, 0.0)
+        assert echo is not None
+        expected = noisy._as_read(echo + replay.gauss(0.0, 0.05 * echo))
+        assert noisy.measure(0.0, 0.0, 0.0) == expected

@@ -36,7 +36,6 @@ class Ultrasonic:
     ) -> None:
         self.mount = mount
         self.model = model
-        self.space = space
         self._cast = RayCaster(space, WALLS_ONLY).first
         self.rng = rng
         n = model.rays
