@@ -36,6 +36,12 @@ RISE_CM = 1.0
 PLATEAU = 0.03
 """Readings within this share of the nearest reading of a sweep are square to the wall."""
 
+OPEN_SHARE = 0.5
+"""A sensor turned to look where no wall was near reads at least this share of
+`wall_within_cm` (a short turn leaves it on a near wall)."""
+CHECKS = 3
+"""Checks a turn may take: a completion is a new turn, and may fall short again."""
+
 CHECK_PORTS: tuple[Port, ...] = (
     In("tolerance_cm", float, 2.0, "cm", "a wall this close to where predicted: turned", low=0),
     In("wall_within_cm", float, 60.0, "cm", "walls nearer than this before the turn are checked"),
@@ -53,6 +59,13 @@ class Expect:
     sensor: str
     cm: float
     lateral_cm: float = 0.0  # how far the sensor sits to the left of its line of sight
+    open: bool = False  # no wall near was read there: the sensor should read at least `cm`
+
+    def wrong(self, reading: float, tolerance_cm: float) -> bool:
+        """Whether a (median) reading after the turn says the turn did not go as planned."""
+        if self.open:
+            return reading < self.cm
+        return abs(reading - self.cm) > tolerance_cm
 
 
 def _look(ctx: RunContext, sensor: str, role: str) -> tuple[float, float, float]:
@@ -75,15 +88,22 @@ def expectations(
     within_cm: float,
 ) -> list[Expect]:
     """Where the walls read `before` should be read after turning `angle_deg`, nearest
-    first. `sensors` maps front, left, right to the robot's sensor names."""
+    first, then the openings: a sensor that comes to look where no wall was read within
+    `within_cm` should read at least `OPEN_SHARE` of that (a turn that fell short leaves
+    it on the wall it looked at before). `sensors` maps front, left, right to the robot's
+    sensor names."""
     looks = {name: _look(ctx, name, role) for role, name in sensors.items()}
     found: list[Expect] = []
     for after, (heading_a, out_a, lateral) in looks.items():
         for seen, (heading_b, out_b, _) in looks.items():
             off = (heading_a + angle_deg - heading_b + 180.0) % 360.0 - 180.0
-            if abs(off) < 1.0 and before[seen] < within_cm:
+            if abs(off) >= 1.0:
+                continue
+            if before[seen] < within_cm:
                 found.append(Expect(after, before[seen] + out_b - out_a, lateral))
-    return sorted(found, key=lambda e: e.cm)
+            else:
+                found.append(Expect(after, within_cm * OPEN_SHARE, lateral, open=True))
+    return sorted(found, key=lambda e: (e.open, e.cm))
 
 
 def rise_cm(low: float) -> float:
@@ -196,6 +216,7 @@ class CheckedTurn:
         self.sweep_from = self.goal = 0.0
         self.completed = False  # the sensors found the turn short and it was completed
         self.sweeps = 0
+        self.checks = 0  # completions so far
         self._enter("before")
 
     def _enter(self, phase: str) -> None:
@@ -251,14 +272,16 @@ class CheckedTurn:
     def _turn(self) -> Status:
         if self._toward(self.target, abs(self.cruise)):
             return Status.RUNNING
-        if not self.expects:
+        if not any(not e.open for e in self.expects):
             return Status.SUCCESS  # no wall near to check against: the wheels have it
         self._enter("after")
         return Status.RUNNING
 
     def _after(self) -> Status:
-        """Standing still after the turn: is every wall read before where it was predicted?
-        If not, the turn is completed on the nearest wall that is not."""
+        """Standing still after the turn: is every wall read before where it was predicted,
+        and every opening open? If not, the turn is completed on the nearest wall that is
+        not where predicted (or, if only an opening is wrong, the nearest wall), and checked
+        again (`CHECKS` in all: a completion may fall short too)."""
         now, tolerance = self.ctx.now(), self.settings.tolerance_cm
         sensors = tuple(dict.fromkeys(e.sensor for e in self.expects))
         prior = {s: self.windows[s].prior(now) for s in sensors}
@@ -271,13 +294,18 @@ class CheckedTurn:
             return [
                 e
                 for e in self.expects
-                if abs(median_with(prior[e.sensor], r[e.sensor]) - e.cm) > tolerance
+                if e.wrong(median_with(prior[e.sensor], r[e.sensor]), tolerance)
             ]
 
         if self.ctx.decide(self.name, sensors, lambda r: not wrong(r)):
             return Status.SUCCESS
-        self.expect = wrong({s: self.ctx.distance(s) for s in sensors})[0]
+        if self.checks >= CHECKS:
+            return Status.SUCCESS  # as square as the sensors could make it: drive on
+        walls = [e for e in wrong({s: self.ctx.distance(s) for s in sensors}) if not e.open]
+        self.expect = (walls or [e for e in self.expects if not e.open])[0]
         self.completed = True
+        self.checks += 1
+        self.sweeps = 0
         self._enter("sweep")
         self._start_sweep()
         return Status.RUNNING
@@ -307,6 +335,8 @@ class CheckedTurn:
         if done:
             found = sweep.found  # None: never square to it, so trust the wheels
             self.goal = self.target if found is None else found
+            if found is None:
+                self.checks = CHECKS  # the sensors cannot tell more: no more checks
             self._enter("back")
             return self._back()
         self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self.target))
@@ -316,7 +346,8 @@ class CheckedTurn:
         """Turn back to the heading square to the wall (or, without one, the wheels')."""
         if self._toward(self.goal, self.settings.sweep_speed_deg_s):
             return Status.RUNNING
-        return Status.SUCCESS
+        self._enter("after")  # the completion was a turn too: check it
+        return Status.RUNNING
 
 
 class TurnChecked(Action):

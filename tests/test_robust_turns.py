@@ -18,13 +18,16 @@ from mazebot.backends.sim import SimRobot
 from mazebot.behaviours.checked_turns import Sweep, expectations
 
 from mazebot.errors import MazebotError
+from mazebot.generate import generate
 from mazebot.kinematics import Kinematics
-from mazebot.maze import load_maze
+from mazebot.maze import Maze, load_maze
+from mazebot.maze_writer import to_yaml
 from mazebot.profile import RobotProfile
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBUST = ROOT / "trees" / "hill_climb_robust.yaml"
 HILL_CLIMB = ROOT / "trees" / "hill_climb.yaml"
+TREMAUX = ROOT / "trees" / "tremaux.yaml"
 PAPER = load_maze(ROOT / "mazes" / "paper.yaml")
 
 
@@ -112,6 +115,27 @@ segments:
 """
 
 
+def cell_scenario(*segments: str) -> str:
+    """Segments of a right turn in a cell: before it the wall ahead at 15 cm, the left wall
+    at 9 and the right open; then `segments`, each `READINGS / DEGREES` (the readings held
+    while the robot turns that many degrees on, the last one held for good)."""
+    parts = ["  - sensors: {front: 15, left: 9, right: 200}\n    ends_after_turn_deg: 89.5\n"]
+    for segment in segments:
+        readings, _, degrees = segment.partition(" / ")
+        ends = f"\n    ends_after_turn_deg: {degrees}" if degrees else ""
+        parts.append(f"  - sensors: {{{readings}}}{ends}\n")
+    return "segments:\n" + "".join(parts)
+
+
+VALLEY = (
+    "front: 200, left: {after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]},"
+    " right: 200 / 75"
+)
+"""Turning on, the wall that was ahead comes square on the left (15 cm) and falls away."""
+SQUARE = "front: 200, left: {after_s: [[0, 18], [0.6, 15]]}, right: 200"
+"""Back at the valley's middle, the left reads the wall where predicted."""
+
+
 def test_a_turn_the_sensors_confirm_is_the_wheels_turn(
     make_tree, make_mock, run_tree, paper_robot
 ) -> None:
@@ -126,8 +150,7 @@ def test_a_short_turn_is_turned_on_until_square_to_the_wall_it_left_ahead(
 ) -> None:
     # After the wheels' 90 degrees the left sensor does not see the wall (the body turned
     # short); turning on, the wall comes square (15 cm) and then falls away again (18 cm).
-    sweep = "{after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]}"
-    robot = make_mock(turn_scenario(after="40", sweep=sweep))
+    robot = make_mock(cell_scenario("front: 200, left: 40, right: 200 / 20", VALLEY, SQUARE))
     outcome = run_tree(make_tree(one_node("TurnChecked: {angle_deg: -90}")), robot)
     assert outcome.turns == 1  # one turn, completed, not two
     turned = -heading(robot, paper_robot)
@@ -148,8 +171,7 @@ trees:
 def test_turn_to_checks_and_completes_its_turn_only_when_asked(
     make_tree, make_mock, run_tree, paper_robot, check, low, high
 ) -> None:
-    sweep = "{after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]}"
-    robot = make_mock(turn_scenario(after="40", sweep=sweep))
+    robot = make_mock(cell_scenario("front: 200, left: 40, right: 200 / 20", VALLEY, SQUARE))
     outcome = run_tree(make_tree(CELL_TURN.format(check=check)), robot)
     assert outcome.turns == 1
     assert low < -heading(robot, paper_robot) < high  # unchecked: the wheels' 90 degrees
@@ -238,9 +260,9 @@ class SlipAt(random.Random):
         return 0.0 if self.draws - 1 == self.at else 0.999
 
 
-def slipping_once(profile: RobotProfile, at: int) -> SimRobot:
+def slipping_once(profile: RobotProfile, at: int, maze: Maze = PAPER) -> SimRobot:
     model = replace(profile.motor_model, turn_slip_probability=0.5, turn_slip_fraction=0.75)
-    robot = SimRobot(replace(profile, motor_model=model), PAPER)
+    robot = SimRobot(replace(profile, motor_model=model), maze)
     robot.drive.rng = SlipAt(at)
     return robot
 
@@ -256,3 +278,87 @@ def test_the_robust_tree_escapes_the_paper_maze_after_an_incomplete_turn(
     assert outcome.details["slipped_turns"] == 1
     assert outcome.details["faults"][0]["kind"] == "incomplete turn"
     assert outcome.outcome == "escaped" and outcome.turns == 6
+
+
+# -- checked turns in a cell: re-checked, openings, misreads
+
+
+def sweeps(robot: MockRobot) -> int:
+    """Completion sweeps: turns on to the right after the first stop."""
+    turning = [c.left_deg_s > c.right_deg_s for c in robot.commands]
+    starts = [i for i, now in enumerate(turning) if now and (i == 0 or not turning[i - 1])]
+    return len(starts) - 1
+
+
+def test_a_completion_that_falls_short_again_is_completed_again(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    short_again = "front: 200, left: {after_s: [[0, 18], [0.6, 40]]}, right: 200 / 45"
+    robot = make_mock(
+        cell_scenario(
+            "front: 200, left: 40, right: 200 / 20",
+            VALLEY,
+            short_again,
+            VALLEY,
+            SQUARE,
+        )
+    )
+    tree = CELL_TURN.format(check="true").replace("check: true", "check: true, sweep_deg: 180")
+    outcome = run_tree(make_tree(tree), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 2  # the wheels' turn short, then the completion short
+    assert -heading(robot, paper_robot) > 130.0
+
+
+def test_a_turn_whose_front_still_sees_a_wall_is_completed(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # The turn fell short in a corner: the left reads the left wall obliquely, near enough
+    # to where the wall ahead should be, but the front, which should look down the open
+    # side, still reads the wall that was ahead.
+    after = "front: 16, left: 14, right: 200 / 20"
+    robot = make_mock(cell_scenario(after, VALLEY, SQUARE))
+    outcome = run_tree(make_tree(CELL_TURN.format(check="true")), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 1
+    assert -heading(robot, paper_robot) > 110.0
+
+
+@pytest.mark.parametrize("sensor", ["front", "left"])
+def test_a_misread_after_a_full_turn_makes_no_completion(
+    make_tree, make_mock, run_tree, paper_robot, sensor
+) -> None:
+    readings = {"front": "200", "left": "15", "right": "200"}
+    readings[sensor] = "{after_s: [[0, 15 if sensor == 'left' else 200]]}"
+    misread = {"front": 12, "left": 255}[sensor]
+    good = {"front": 200, "left": 15}[sensor]
+    readings[sensor] = f"{{after_s: [[0, {good}], [0.3, {misread}], [0.4, {good}]]}}"
+    after = ", ".join(f"{k}: {v}" for k, v in readings.items())
+    robot = make_mock(cell_scenario(after))
+    outcome = run_tree(make_tree(CELL_TURN.format(check="true")), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
+
+
+@pytest.fixture(scope="module")
+def small_maze(tmp_path_factory: pytest.TempPathFactory) -> Maze:
+    """A generated 5 x 5 perfect maze of 30 cm cells with an exit."""
+    maze = generate(5, 5, "backtracker", braid_pct=0, goal="exit", seed=1)
+    path = tmp_path_factory.mktemp("mazes") / "small.yaml"
+    path.write_text(to_yaml(maze, "small", "a test maze", 30), encoding="utf-8")
+    return load_maze(path)
+
+
+@pytest.mark.parametrize("at", [1, 2])
+def test_a_cell_tree_escapes_after_an_incomplete_turn_when_it_checks_its_turns(
+    make_tree, run_tree, paper_robot, small_maze, at
+) -> None:
+    cells = {"maze_size": "5x5", "cell_cm": 30, "goal": "exit"}
+    unchecked = slipping_once(paper_robot, at, small_maze)
+    assert run_tree(make_tree(TREMAUX, **cells), unchecked).outcome != "escaped"
+    robot = slipping_once(paper_robot, at, small_maze)
+    tree = make_tree(TREMAUX, **cells, check_turns=True)
+    outcome = run_tree(tree, robot, mounts=paper_robot.sensors)
+    assert outcome.details["slipped_turns"] == 1
+    assert outcome.outcome == "escaped"
