@@ -1,9 +1,10 @@
 """Flood fill's nodes: the flood (one computation, as a planner is in Nav2) and the
 conditions and counts a tree chooses its moves by.
 
-`Flood` writes the distances of every cell to a target (the goal cells, or the start) into
-a blackboard entry; `Downhill` says whether the neighbour on a side is one step closer
-through an opening; `AtTarget` whether the robot is in a target cell; `PathProven` whether
+`Flood` writes the distances of every cell to a target (the goal cells, the start, or an
+exit: out of the maze) into a blackboard entry; `Downhill` says whether the neighbour on a
+side (or outside, toward an exit) is one step closer through an opening; `AtTarget` whether
+the robot is in a target cell (or out of the maze); `PathProven` whether
 the map already holds a shortest path; `DownhillCells` counts the cells straight ahead that
 go downhill one after another, for one long drive of a speed run.
 """
@@ -14,7 +15,7 @@ from typing import Any
 
 from py_trees.common import Status
 
-from mazebot.cell_map import EXIT, STEPS, CellMap, CellPose, parse_cell, parse_goal
+from mazebot.cell_map import STEPS, CellMap, CellPose, check_goal, parse_cell, parse_goal
 from mazebot.errors import MazebotError
 from mazebot.flood import Distances, flood, passable, proven
 from mazebot.maze_grid import Cell
@@ -24,31 +25,25 @@ from mazebot.ports import Entry, In, KeyRef, Out
 _MAP = Entry("map", CellMap, "the robot's map")
 _POSE = Entry("pose", CellPose, "where the robot is")
 _DISTANCES = Entry("distances", Distances, "a flood's distances to its target")
-_TARGET_DOC = "centre, or cells 'COL,ROW COL,ROW'"
+_TARGET_DOC = "exit (out of the maze), centre, or cells 'COL,ROW COL,ROW'"
 
 
-def check_target(text: str) -> None:
-    """What a `target` port takes: centre, or cells 'COL,ROW COL,ROW ...' (not an exit: a
-    flood needs cells to flow from)."""
-    if parse_goal(text) == EXIT:
-        raise ValueError("expected centre or cells such as '7,7 7,8'; a flood needs goal cells")
-
-
-def target_cells(text: str, maze_map: CellMap, node: str) -> frozenset[Cell]:
-    """The cells a `target` port names, in the map's maze; a cell outside it is an error
-    (the maze's size is known only when the map is)."""
+def target_cells(text: str, maze_map: CellMap, node: str) -> frozenset[Cell] | str:
+    """The cells a `target` port names in the map's maze, or EXIT; a cell outside the maze
+    is an error (the maze's size is known only when the map is)."""
     try:
-        goal = parse_goal(text, (maze_map.cols, maze_map.rows))
+        return parse_goal(text, (maze_map.cols, maze_map.rows))
     except ValueError as exc:
         raise MazebotError(f"{node}: port 'target': {exc}") from None
-    return frozenset() if isinstance(goal, str) else goal  # an exit: rejected at load
 
 
 def downhill(distances: Distances, maze_map: CellMap, cell: Cell, direction: int) -> bool:
     """Whether the step from `cell` toward `direction` is open (or unknown, for a flood that
-    counts unknown walls open) and comes one cell closer to the target."""
+    counts unknown walls open) and comes one cell closer to the target (out of the maze, for
+    a flood toward an exit)."""
+    leave = distances.leaves
     here = distances.of(cell)
-    if not here or not passable(maze_map, cell, direction, distances.unknown_open):
+    if not here or not passable(maze_map, cell, direction, distances.unknown_open, leave):
         return False
     dx, dy = STEPS[direction]
     return distances.of((cell[0] + dx, cell[1] + dy)) == here - 1
@@ -64,14 +59,14 @@ def _status(ok: bool) -> Status:
 
 
 class Flood(Leaf):
-    """Flood the map from target cells: every cell's distance to them, in cells.
+    """Flood the map from target cells (outside, for an exit): each cell's distance, in cells.
 
     Unknown walls count as open (`unknown: open`, to explore by) or as walls (`unknown:
     wall`, the known paths a speed run takes). It floods again only when a wall (or, for
     `unknown: wall`, an opening) has been seen since its last flood."""
 
     ports = (
-        In("target", str, "centre", doc=_TARGET_DOC, form=check_target),
+        In("target", str, "centre", doc=_TARGET_DOC, form=check_goal),
         In("unknown", str, "open", doc="what an unseen wall counts as", choices=("open", "wall")),
         _MAP,
         Entry("distances", Distances, "the distances it writes", "out"),
@@ -105,7 +100,7 @@ class Flood(Leaf):
 
 
 class AtTarget(Leaf):
-    """Succeed when the robot's cell is one of the flood's target cells."""
+    """Succeed when the robot's cell is one of the flood's target cells (or out, for an exit)."""
 
     category = "condition"
     ports = (_DISTANCES, _POSE)
@@ -113,13 +108,14 @@ class AtTarget(Leaf):
     pose: CellPose
 
     def update(self) -> Status:
-        return _status(self.pose.cell in self.distances.targets)
+        return _status(self.distances.reached(self.pose.cell))
 
 
 class Downhill(Leaf):
     """Succeed when the neighbour on a side is open and one step closer to the target.
 
-    An unknown wall counts as open where the flood counts it so (`unknown: open`)."""
+    An unknown wall counts as open where the flood counts it so (`unknown: open`), unless
+    `seen` asks for a side the map has seen open (behind the start, where no sensor looked)."""
 
     category = "condition"
     ports = (
@@ -129,18 +125,22 @@ class Downhill(Leaf):
             doc="front, left, right or back",
             choices=("front", "left", "right", "back"),
         ),
+        In("seen", bool, False, doc="only through a side the map has seen open"),
         _DISTANCES,
         _MAP,
         _POSE,
     )
     side: str
+    seen: bool
     distances: Distances
     map: CellMap
     pose: CellPose
 
     def update(self) -> Status:
-        direction = self.pose.direction(self.side)
-        return _status(downhill(self.distances, self.map, self.pose.cell, direction))
+        cell, direction = self.pose.cell, self.pose.direction(self.side)
+        if self.seen and self.map.wall(cell, direction) is not False:
+            return Status.FAILURE
+        return _status(downhill(self.distances, self.map, cell, direction))
 
 
 class PathProven(Leaf):
@@ -152,7 +152,7 @@ class PathProven(Leaf):
     category = "condition"
     ports = (
         In("start", str, "0,0", doc="the start cell COL,ROW", form=parse_cell),
-        In("goal", str, "centre", doc=_TARGET_DOC, form=check_target),
+        In("goal", str, "centre", doc=_TARGET_DOC, form=check_goal),
         _MAP,
     )
     start: str

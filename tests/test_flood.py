@@ -2,6 +2,8 @@
 are the shortest distances through passable steps (checked against a fixpoint that knows
 nothing of breadth-first order), the targets are 0, a known wall is never crossed (nor an
 unknown one by the flood of known openings), and a proven path is as short as the maze's.
+Toward an exit the flood starts beyond the boundary: every boundary side not known to be a
+wall (while unknown walls count open) is a way out at 0, and no known outer wall is crossed.
 """
 
 from __future__ import annotations
@@ -9,8 +11,8 @@ from __future__ import annotations
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mazebot.cell_map import STEPS, CellMap
-from mazebot.flood import flood, passable, proven
+from mazebot.cell_map import EXIT, STEPS, CellMap
+from mazebot.flood import flood, passable, proven, ways_out
 from mazebot.maze_grid import Cell
 
 Edge = tuple[Cell, int]
@@ -27,14 +29,29 @@ def edges(cols: int, rows: int) -> list[Edge]:
     ]
 
 
+def outer_sides(cols: int, rows: int) -> list[Edge]:
+    """Every boundary side of a grid, once (a corner cell has two)."""
+    return [
+        ((c, r), d)
+        for c in range(cols)
+        for r in range(rows)
+        for d, (dx, dy) in enumerate(STEPS)
+        if not (0 <= c + dx < cols and 0 <= r + dy < rows)
+    ]
+
+
+def beyond(cell: Cell, direction: int) -> Cell:
+    return cell[0] + STEPS[direction][0], cell[1] + STEPS[direction][1]
+
+
 @st.composite
-def maps(draw: st.DrawFn, full: bool = False) -> CellMap:
-    """A map of up to 6 x 6 cells; each inner wall seen present, seen open, or (unless
-    `full`) not seen."""
+def maps(draw: st.DrawFn, full: bool = False, outer: bool = False) -> CellMap:
+    """A map of up to 6 x 6 cells; each inner wall (and with `outer`, each boundary side)
+    seen present, seen open, or (unless `full`) not seen."""
     cols, rows = draw(st.integers(1, 6)), draw(st.integers(1, 6))
-    maze_map = CellMap(cols, rows, 30.0, 1.2, frozenset())
+    maze_map = CellMap(cols, rows, 30.0, 1.2, EXIT if outer else frozenset())
     states = st.sampled_from([True, False] if full else [True, False, None])
-    for cell, direction in edges(cols, rows):
+    for cell, direction in edges(cols, rows) + (outer_sides(cols, rows) if outer else []):
         state = draw(states)
         if state is not None:
             maze_map.set_wall(cell, direction, state)
@@ -50,8 +67,11 @@ def targets(draw: st.DrawFn, maze_map: CellMap) -> frozenset[Cell]:
     return frozenset(draw(st.lists(st.sampled_from(cells_of(maze_map)), min_size=1, max_size=4)))
 
 
-def fixpoint(maze_map: CellMap, goal: frozenset[Cell], unknown_open: bool) -> dict[Cell, int]:
-    """Shortest distances by relaxing every step until nothing changes (Bellman-Ford)."""
+def fixpoint(
+    maze_map: CellMap, goal: frozenset[Cell], unknown_open: bool, leave: bool = False
+) -> dict[Cell, int]:
+    """Shortest distances by relaxing every step until nothing changes (Bellman-Ford); with
+    `leave`, steps out of the maze to a goal beyond it count."""
     dist = dict.fromkeys(goal, 0)
     changed = True
     while changed:
@@ -60,7 +80,7 @@ def fixpoint(maze_map: CellMap, goal: frozenset[Cell], unknown_open: bool) -> di
             for direction, (dx, dy) in enumerate(STEPS):
                 near = (cell[0] + dx, cell[1] + dy)
                 closer = near in dist and dist[near] + 1 < dist.get(cell, 1 << 30)
-                if closer and passable(maze_map, cell, direction, unknown_open):
+                if closer and passable(maze_map, cell, direction, unknown_open, leave):
                     dist[cell] = dist[near] + 1
                     changed = True
     return dist
@@ -128,3 +148,56 @@ def test_a_map_with_nothing_seen_is_flooded_as_an_open_grid() -> None:
     assert distances.of((3, 2)) == 5 and distances.of((1, 1)) == 2
     assert flood(maze_map, [(0, 0)], unknown_open=False).cells == {(0, 0): 0}
     assert not proven(maze_map, (3, 2), [(0, 0)])  # nothing known: no path known
+
+
+# -- toward an exit: the flood from outside
+
+
+@given(maps(outer=True), st.booleans())
+def test_the_ways_out_are_beyond_every_boundary_side_that_may_be_open(maze_map, unknown_open):
+    cols, rows = maze_map.cols, maze_map.rows
+    expected = {
+        beyond(cell, d)
+        for cell, d in outer_sides(cols, rows)
+        if maze_map.wall(cell, d) is False or (unknown_open and maze_map.wall(cell, d) is None)
+    }
+    distances = flood(maze_map, EXIT, unknown_open)
+    assert distances.targets == ways_out(maze_map, unknown_open) == expected
+    assert all(distances.of(way) == 0 for way in expected)
+    for cell, _ in outer_sides(cols, rows):  # a boundary cell: 1 exactly if a way out is by it
+        by_it = {beyond(cell, e) for c, e in outer_sides(cols, rows) if c == cell}
+        assert (distances.of(cell) == 1) == bool(by_it & expected)
+
+
+@given(maps(outer=True), st.booleans())
+def test_the_exit_flood_is_the_shortest_way_out_and_never_crosses_a_known_outer_wall(
+    maze_map, unknown_open
+) -> None:
+    distances = flood(maze_map, EXIT, unknown_open)
+    assert distances.leaves and distances.exit_of == (maze_map.cols, maze_map.rows)
+    inside = {c: d for c, d in distances.cells.items() if maze_map.inside(c)}
+    outside = {c: d for c, d in distances.cells.items() if not maze_map.inside(c)}
+    assert set(outside) == distances.targets and set(outside.values()) <= {0}
+    assert inside == {
+        c: d
+        for c, d in fixpoint(maze_map, distances.targets, unknown_open, leave=True).items()
+        if maze_map.inside(c)
+    }
+    for cell, d in outer_sides(maze_map.cols, maze_map.rows):
+        if maze_map.wall(cell, d) is True:  # a known outer wall: no way out through it
+            assert beyond(cell, d) not in distances.cells
+            assert not passable(maze_map, cell, d, unknown_open, leave=True)
+    assert all(distances.reached(way) for way in outside)
+    assert not any(distances.reached(cell) for cell in cells_of(maze_map))
+
+
+def test_an_exit_flood_with_nothing_seen_is_each_cells_distance_to_the_nearest_border() -> None:
+    maze_map = CellMap(5, 5, 30.0, 1.2, EXIT)
+    distances = flood(maze_map, EXIT)
+    assert [distances.of((c, 2)) for c in range(5)] == [1, 2, 3, 2, 1]
+    assert flood(maze_map, EXIT, unknown_open=False).cells == {}  # no way out known
+    for col in range(5):  # the middle row seen open to the east, out of the maze there
+        maze_map.set_wall((col, 2), 0, False)
+    assert flood(maze_map, EXIT, unknown_open=False).of((2, 2)) == 3
+    assert proven(maze_map, (3, 2), EXIT)  # 2 cells to the east side: none is shorter
+    assert not proven(maze_map, (1, 2), EXIT)  # 4 known, but the west side may be open

@@ -1,6 +1,7 @@
 """trees/flood_fill.yaml in the simulator, with the paper's robot at 30 cm cells: it reaches
 the centre of small generated mazes (perfect and braided), and its speed run from the start
-is the shortest path in cells; and a tree that ends its own run (`ends_own_run: true`) is
+is the shortest path in cells; it escapes small generated perfect mazes with an exit, where
+it floods from outside the maze (it does not know where the gap is); and a tree that ends its own run (`ends_own_run: true`) is
 not stopped by reaching the goal or by coming into a cell the same way again and again,
 but judged by where it is when it succeeds.
 """
@@ -28,6 +29,14 @@ GENERATED = [
     (6, 6, "prims", 30, 2),
     (8, 8, "backtracker", 20, 3),
     (8, 8, "kruskal", 10, 4),
+]
+
+# cols, rows, mazelib's algorithm, seed: perfect mazes, the exit in the north-east corner
+EXITS = [
+    (6, 6, "backtracker", 5),
+    (6, 6, "prims", 6),
+    (8, 8, "kruskal", 7),
+    (8, 8, "backtracker", 8),
 ]
 
 # A corridor of three cells, the goal the middle one, the start the south one facing north.
@@ -62,6 +71,11 @@ def mazes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         maze = generate(cols, rows, algorithm, braid, goal="centre", seed=seed)
         files[name] = folder / f"{name}.yaml"
         files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
+    for cols, rows, algorithm, seed in EXITS:
+        name = f"exit_{algorithm}_{cols}x{rows}_{seed}"
+        maze = generate(cols, rows, algorithm, goal="exit", seed=seed)
+        files[name] = folder / f"{name}.yaml"
+        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
     files["corridor"] = folder / "corridor.yaml"
     files["corridor"].write_text(CORRIDOR, encoding="utf-8")
     return files
@@ -77,6 +91,16 @@ def test_flood_fill_reaches_the_centre_and_its_speed_run_is_the_shortest_path(
     assert details["speed_run_cells"] == details["route_cells"]  # path ratio 1.00
     assert details["first_goal_s"] < outcome.time_s - details["speed_run_s"]  # went on after
     assert details["path_cells"] >= 3 * details["route_cells"]  # there, back, and the run
+
+
+@pytest.mark.parametrize("maze", [f"exit_{a}_{c}x{r}_{s}" for c, r, a, s in EXITS])
+def test_flood_fill_escapes_a_perfect_maze_by_its_exit(mazes, maze: str) -> None:
+    """The run ends where the robot leaves the maze: the exit ends it, not the tree. Not
+    knowing where the gap is, it tries the nearest boundary first: more than 300 s."""
+    outcome = run_tree(FLOOD_FILL, mazes[maze], time_limit_s=2000)
+    assert (outcome.outcome, outcome.judged_by) == ("escaped", "referee"), outcome.reason
+    assert outcome.details["path_cells"] >= outcome.details["route_cells"]
+    assert outcome.details["faults"] == []
 
 
 def test_a_higher_run_speed_makes_only_the_speed_run_faster(mazes) -> None:

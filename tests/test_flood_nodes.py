@@ -1,6 +1,7 @@
 """Flood fill's nodes on a hand-built map: Flood, Downhill, AtTarget, PathProven and
 DownhillCells in small trees on the scripted mock, through the Runner; and their ports
 checked when the tree loads (a bad target, side or entry), with where the mistake is.
+Toward an exit (`target: exit`) the ways out of the maze are downhill and out is the target.
 
 A test node, `Seen`, writes the walls of its class attribute into the map, as SenseWalls
 would have; `KeepCount` keeps the count DownhillCells wrote.
@@ -16,7 +17,7 @@ import pytest
 from mazebot.backends.mock import MockRobot, parse_scenario
 from py_trees.common import Status
 
-from mazebot.cell_map import CellMap
+from mazebot.cell_map import CellMap, CellPose
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.flood import Distances
@@ -59,6 +60,17 @@ class SeenInTurn(Leaf):
         return Status.SUCCESS
 
 
+class StepOut(Leaf):
+    """Move the pose one cell west, out of the maze from the west column (a test node)."""
+
+    ports = (Entry("pose", CellPose, "the pose"),)
+    pose: CellPose
+
+    def update(self) -> Status:
+        self.pose.cell = (self.pose.cell[0] - 1, self.pose.cell[1])
+        return Status.SUCCESS
+
+
 class KeepDistances(Leaf):
     """Keep the distances object the flood wrote (a test node)."""
 
@@ -88,7 +100,7 @@ class KeepCount(Leaf):
 @pytest.fixture(scope="module")
 def registry() -> Registry:
     found = discover()
-    for node in (Seen, SeenInTurn, KeepDistances, KeepCount):
+    for node in (Seen, SeenInTurn, StepOut, KeepDistances, KeepCount):
         found.add(NodeType.leaf(node, origin=f"tests:{node.__name__}"))
     return found
 
@@ -185,6 +197,47 @@ def test_no_side_is_downhill_in_the_target(run_tree) -> None:
         assert not succeeds(run_tree, 'Flood: {target: "0,0"}', f"Downhill: {{side: {side}}}")
 
 
+@pytest.mark.parametrize(
+    ("side", "downhill"), [("left", True), ("back", True), ("front", False), ("right", False)]
+)
+def test_toward_an_exit_an_unseen_outer_side_is_downhill_out_of_the_maze(
+    run_tree, side, downhill
+) -> None:
+    """In the south-west corner heading north, west and south lead out (0 beyond them); the
+    cells ahead and to the right are as near a way out as the corner."""
+    assert succeeds(run_tree, "Flood: {target: exit}", f"Downhill: {{side: {side}}}") is downhill
+
+
+def test_toward_an_exit_a_known_outer_wall_is_no_way_out(run_tree) -> None:
+    Seen.walls = [((0, 0), WEST, True), ((0, 0), SOUTH, True)]
+    for side, downhill in (("left", False), ("back", False), ("front", True), ("right", True)):
+        steps = ("Flood: {target: exit}", f"Downhill: {{side: {side}}}")
+        assert succeeds(run_tree, *steps) is downhill, side
+
+
+def test_downhill_seen_wants_the_side_seen_open(run_tree) -> None:
+    steps = ("Flood: {target: exit}", "Downhill: {side: back, seen: true}")
+    assert not succeeds(run_tree, *steps)  # behind the start: downhill, but not seen
+    Seen.walls = [((0, 0), SOUTH, False)]
+    assert succeeds(run_tree, *steps)
+
+
+def test_at_target_toward_an_exit_is_out_of_the_maze(run_tree) -> None:
+    assert not succeeds(run_tree, "Flood: {target: exit}", "AtTarget")
+    assert succeeds(run_tree, "Flood: {target: exit}", "StepOut", "AtTarget")
+    known = "Flood: {target: exit, unknown: wall}"  # no way out known, yet out is out
+    assert succeeds(run_tree, known, "StepOut", "AtTarget")
+    assert not succeeds(run_tree, 'Flood: {target: "0,0"}', "StepOut", "AtTarget")
+
+
+def test_a_path_out_is_proven_when_no_unseen_side_could_be_nearer(run_tree) -> None:
+    proven = "PathProven: {start: '1,1', goal: exit}"
+    assert not succeeds(run_tree, proven)  # nothing seen: no way out known
+    Seen.walls = [((1, 1), EAST, False), ((2, 1), EAST, False)]  # east, out: 2 cells
+    assert succeeds(run_tree, proven)  # the middle cell is 2 from every side
+    assert not succeeds(run_tree, "PathProven: {start: '0,1', goal: exit}")  # no known way from it
+
+
 def test_the_path_is_proven_when_the_known_one_is_as_short_as_any_could_be(run_tree) -> None:
     proven = 'PathProven: {start: "0,0", goal: "2,2"}'
     assert not succeeds(run_tree, proven)  # nothing seen: no path known
@@ -239,7 +292,7 @@ def problems(text: str, tmp_path: Path, registry: Registry, paper_robot: RobotPr
 @pytest.mark.parametrize(
     ("step", "where", "message"),
     [
-        ("Flood: {target: exit}", "4:25", "port 'target': expected centre or cells"),
+        ("Flood: {target: ''}", "4:25", "port 'target': expected exit, centre or cells"),
         ("Flood: {target: '1;2'}", "4:25", "port 'target': expected a cell as COL,ROW"),
         ("Flood: {unknown: maybe}", "4:26", "port 'unknown': expected one of open, wall"),
         ("Downhill: {side: hand}", "4:26", "port 'side': expected one of front, left, right"),

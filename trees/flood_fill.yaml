@@ -8,6 +8,8 @@
 # walls counted walls), each straight stretch one drive, at $run_speed_cm_s. The tree ends
 # its own run (ends_own_run): reaching the goal the first time does not end it. Loops are
 # checked at each cell, not reactively, so a tick costs what the wall follower's does.
+# Toward an exit (goal: exit) the flood starts outside, beyond every boundary side not seen
+# to be a wall, and the run ends where the robot leaves the maze.
 # docs/algorithms.md shows it at work.
 description: Flood fill with exploration back to the start and a speed run.
 
@@ -83,8 +85,11 @@ trees:
           - Downhill: {side: right}
           - SubTree: {id: TurnAndDrive, _autoremap: true, to: right}
       - Sequence:
-          - Downhill: {side: back}
+          - Downhill: {side: back, seen: true}
           - SubTree: {id: TurnAndDrive, _autoremap: true, to: back}
+      - Sequence:                # behind, unseen (the start's back, in an exit maze):
+          - Downhill: {side: back}  # face it; the next step senses it
+          - TurnTo: {to: back, hand: $hand, speed_deg_s: $turn_speed_deg_s, check: $check_turns}
 
   SpeedRun:                      # from the start along the shortest known path, fast
     Sequence:
