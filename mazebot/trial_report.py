@@ -232,6 +232,8 @@ CSV_COLUMNS = (
     "route_turns",
     "reproduce",
     "command",
+    "speed_run_cells",
+    "speed_run_ratio",
 )
 """The columns of `--csv`, in this order (docs/formats.md): new ones only ever at the end."""
 
@@ -285,23 +287,17 @@ def format_report(
 
 
 def format_groups(groups: Sequence[GroupSummary]) -> str:
-    """A Markdown table, one line per tree and maze set."""
-    table = [
-        [
-            "tree",
-            "maze set",
-            "mazes",
-            "success",
-            "95 % interval",
-            "path cells",
-            "path ratio",
-            "time",
-            "failures",
-        ]
-    ]
+    """A Markdown table, one line per tree and maze set; a speed-run ratio column after the
+    path ratio only when some group had a speed run (flood fill)."""
+    speed_run = any(g.speed_run_ratio is not None for g in groups)
+    head = ["tree", "maze set", "mazes", "success", "95 % interval", "path cells", "path ratio"]
+    table = [[*head, *(["speed-run ratio"] if speed_run else []), "time", "failures"]]
     for g in groups:
         low, high = g.interval
         failures = ", ".join(f"{cause} {count}" for cause, count in g.causes.items()) or "-"
+        ratios = [_quartiles(g.path_ratio, "{:.2f}")]
+        if speed_run:
+            ratios.append(_quartiles(g.speed_run_ratio, "{:.2f}"))
         table.append(
             [
                 Path(g.tree).name,
@@ -310,12 +306,13 @@ def format_groups(groups: Sequence[GroupSummary]) -> str:
                 f"{g.successes} of {g.n} ({g.success_rate:.0%})",
                 f"{low:.1%} to {high:.1%}",
                 _quartiles(g.path_cells, "{:.0f}"),
-                _quartiles(g.path_ratio, "{:.2f}"),
+                *ratios,
                 "-" if g.time_s is None else f"{g.time_s.median:.1f} s",
                 failures,
             ]
         )
-    return _markdown(table, (False, False, True, True, True, True, True, True, False))
+    right = (False, False, *[True] * (len(table[0]) - 3), False)
+    return _markdown(table, right)
 
 
 def _quartiles(q: Quartiles | None, number: str) -> str:

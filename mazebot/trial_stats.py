@@ -146,7 +146,8 @@ class Quartiles:
 class GroupSummary:
     """The trials of one tree on one maze set: the success rate with its 95% Wilson
     interval; over the successes, the quartiles of the path in cells, of its ratio to the
-    shortest path and of the time; the failures' causes, and the trials without a result."""
+    shortest path and of the time; the failures' causes, and the trials without a result;
+    and, where the runs had a speed run (flood fill), the quartiles of its ratio."""
 
     tree: str
     maze_set: str
@@ -160,6 +161,7 @@ class GroupSummary:
     time_s: Quartiles | None
     causes: dict[str, int]  # of the failures: cause (else outcome) -> count
     faults: int  # error, hung, crashed
+    speed_run_ratio: Quartiles | None = None  # of the successes with a speed run (flood fill)
 
 
 def group_summaries(rows: Sequence[TrialRow]) -> list[GroupSummary]:
@@ -185,4 +187,5 @@ def _group(tree: str, maze_set: str, rows: list[TrialRow]) -> GroupSummary:
         time_s=Quartiles.of(r.time_s for r in wins),
         causes=_by_count(Counter(r.cause or r.outcome for r in rows if not r.succeeded)),
         faults=sum(r.faulted for r in rows),
+        speed_run_ratio=Quartiles.of(r.speed_run_ratio for r in wins),
     )

@@ -87,6 +87,8 @@ class TrialRow:
     path_cells: int | None = None  # cells entered one after another (the sim's referee)
     route_cells: int | None = None  # the same along the maze's shortest path
     path_ratio: float | None = None  # of a success: path_cells / route_cells
+    speed_run_cells: int | None = None  # the last leg from the start to a goal cell (the sim's)
+    speed_run_ratio: float | None = None  # of a success with one: speed_run_cells / route_cells
 
     @property
     def succeeded(self) -> bool:
@@ -130,6 +132,8 @@ class _Trial:
             turn = outcome.turns + 1  # the referee's convention: one more than those completed
         details = outcome.details
         path, route = details.get("path_cells"), details.get("route_cells")
+        speed_run = details.get("speed_run_cells")
+        won = outcome.outcome in SUCCESSES
         return TrialRow(
             self.maze,
             self.trial,
@@ -150,7 +154,9 @@ class _Trial:
             maze_set=self.maze_set,
             path_cells=path,
             route_cells=route,
-            path_ratio=_ratio(path, route) if outcome.outcome in SUCCESSES else None,
+            path_ratio=_ratio(path, route) if won else None,
+            speed_run_cells=speed_run,
+            speed_run_ratio=_ratio(speed_run, route) if won else None,
         )
 
     def fault(self, outcome: str, message: str) -> TrialRow:
