@@ -5,9 +5,11 @@ paper's "incomplete turn"); only the sensors can tell. Standing still before a q
 half turn, the robot measures each sensor (medians, so a misread is outvoted); the turn
 moves each wall it saw to another sensor (after a right turn the wall ahead is on the
 left), so the readings predict what the sensors should read after it. When the nearest
-such wall is not where predicted, the turn fell short: the robot sweeps on in the turn's
-direction with that sensor on the wall, and turns back to the middle of the stretch where
-it read the wall nearest, square to it.
+such wall is not where predicted, or a sensor turned to look where no wall was near still
+reads one, the turn fell short: the robot sweeps on in the turn's direction with that
+sensor on the wall, and turns back to the middle of the stretch where it read the wall
+nearest, square to it (less the lag of the readings behind the sweep). A completion is a
+turn too, and may fall short again: it is checked the same way, up to `CHECKS` times.
 """
 
 from __future__ import annotations
@@ -39,6 +41,9 @@ PLATEAU = 0.03
 OPEN_SHARE = 0.5
 """A sensor turned to look where no wall was near reads at least this share of
 `wall_within_cm` (a short turn leaves it on a near wall)."""
+LAG_S = 0.08
+"""How far the readings of a sweep lag its heading (s): the square it finds is turned back by
+that much of the sweep."""
 CHECKS = 3
 """Checks a turn may take: a completion is a new turn, and may fall short again."""
 
@@ -334,7 +339,8 @@ class CheckedTurn:
             done = True
         if done:
             found = sweep.found  # None: never square to it, so trust the wheels
-            self.goal = self.target if found is None else found
+            lag = math.copysign(self.settings.sweep_speed_deg_s * LAG_S, self.target)
+            self.goal = self.target if found is None else found - lag
             if found is None:
                 self.checks = CHECKS  # the sensors cannot tell more: no more checks
             self._enter("back")
