@@ -111,6 +111,17 @@ def expectations(
     return sorted(found, key=lambda e: (e.open, e.cm))
 
 
+def middles(values: Sequence[float]) -> tuple[float, float]:
+    """The middle value of readings, twice, or the two middle ones of an even number: a
+    turn is judged short only when both are wrong, so a tie between good readings and
+    misreads (a misread is held over two ticks) does not make one."""
+    ordered = sorted(values)
+    half = len(ordered) // 2
+    return (
+        (ordered[half], ordered[half]) if len(ordered) % 2 else (ordered[half - 1], ordered[half])
+    )
+
+
 def rise_cm(low: float) -> float:
     """How far readings must rise above a valley's bottom to end it: clear of the noise and
     of the lopsided readings of a sensor set to the side."""
@@ -299,7 +310,7 @@ class CheckedTurn:
             return [
                 e
                 for e in self.expects
-                if e.wrong(median_with(prior[e.sensor], r[e.sensor]), tolerance)
+                if all(e.wrong(m, tolerance) for m in middles([*prior[e.sensor], r[e.sensor]]))
             ]
 
         if self.ctx.decide(self.name, sensors, lambda r: not wrong(r)):

@@ -15,7 +15,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import SimRobot
-from mazebot.behaviours.checked_turns import Sweep, expectations
+from mazebot.behaviours.checked_turns import Expect, Sweep, expectations, middles
 
 from mazebot.errors import MazebotError
 from mazebot.generate import generate
@@ -205,6 +205,15 @@ def test_a_quarter_turn_moves_each_wall_to_the_next_sensor(front, left, right) -
     assert to_right == {("left", front), ("front", right)}  # the right's wall now ahead
     back = {(e.sensor, e.cm) for e in expectations(_Ctx(), sensors, 180, before, 60)}  # type: ignore[arg-type]
     assert back == {("left", right), ("right", left)}
+
+
+@given(st.floats(5, 55), st.integers(1, 6), st.floats(0, 255))
+def test_a_tie_of_good_readings_and_misreads_does_not_make_a_turn_short(wall, n, misread) -> None:
+    """Misreads held over two ticks can make half the readings: no completion on a tie."""
+    wall_there = Expect("left", wall)
+    readings = [wall] * n + [misread] * n
+    assert not all(wall_there.wrong(m, 2.0) for m in middles(readings))
+    assert all(wall_there.wrong(m, 2.0) for m in middles([wall] * n + [wall + 5] * (n + 1)))
 
 
 @given(st.floats(-40, 40), st.floats(10, 40))
