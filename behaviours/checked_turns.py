@@ -133,11 +133,14 @@ class Sweep:
     valley of readings (they fall as the wall comes square and rise again past it) whose
     bottom is near the predicted distance. Medians, so a misread makes no valley."""
 
-    def __init__(self, window_s: float, expected: float, band: float, lateral: float) -> None:
+    def __init__(
+        self, window_s: float, expected: float, band: float, lateral: float, inside: bool = False
+    ) -> None:
+        """`inside`: the sweep starts in the valley (near square to the wall already)."""
         self.window = Window(window_s)
         self.headings = Window(window_s)
         self.expected, self.band, self.lateral = expected, band, lateral
-        self.peak = -math.inf  # the highest median since the last valley
+        self.peak = math.inf if inside else -math.inf  # the highest median since the last valley
         self.valley: list[tuple[float, float]] = []  # (heading, median) since the fall began
         self.found: float | None = None  # the heading square to the wall, once known
 
@@ -233,6 +236,8 @@ class CheckedTurn:
         self.completed = False  # the sensors found the turn short and it was completed
         self.sweeps = 0
         self.checks = 0  # completions so far
+        self.undoing = False  # turning back to where the turn began, to turn again
+        self.walls_before: list[Expect] = []  # the walls read before, where they were read
         self._enter("before")
 
     def _enter(self, phase: str) -> None:
@@ -268,9 +273,10 @@ class CheckedTurn:
         if not self._measured():
             return Status.RUNNING
         before = {s: median(w.values()) for s, w in self.windows.items()}
-        self.expects = expectations(
-            self.ctx, self.sensors, self.nominal, before, self.settings.wall_within_cm
-        )
+        within = self.settings.wall_within_cm
+        self.expects = expectations(self.ctx, self.sensors, self.nominal, before, within)
+        self.walls_before = expectations(self.ctx, self.sensors, 0.0, before, within)
+        self.walls_before = [e for e in self.walls_before if not e.open]
         self._enter("turn")
         return self._turn()
 
@@ -288,7 +294,7 @@ class CheckedTurn:
     def _turn(self) -> Status:
         if self._toward(self.target, abs(self.cruise)):
             return Status.RUNNING
-        if not any(not e.open for e in self.expects):
+        if not any(not e.open for e in self.expects) and not self.walls_before:
             return Status.SUCCESS  # no wall near to check against: the wheels have it
         self._enter("after")
         return Status.RUNNING
@@ -318,7 +324,9 @@ class CheckedTurn:
         if self.checks >= CHECKS:
             return Status.SUCCESS  # as square as the sensors could make it: drive on
         walls = [e for e in wrong({s: self.ctx.distance(s) for s in sensors}) if not e.open]
-        self.expect = (walls or [e for e in self.expects if not e.open])[0]
+        walls = walls or [e for e in self.expects if not e.open]
+        self.undoing = not walls  # no wall to complete on: back to square, and turn again
+        self.expect = walls[0] if walls else self.walls_before[0]
         self.completed = True
         self.checks += 1
         self.sweeps = 0
@@ -329,7 +337,8 @@ class CheckedTurn:
     def _start_sweep(self) -> None:
         assert self.expect is not None
         band = self.settings.tolerance_cm + self.expect.cm * PLATEAU
-        self.sweep = Sweep(SWEEP_WINDOW_S, self.expect.cm, band, self.expect.lateral_cm)
+        expect = self.expect
+        self.sweep = Sweep(SWEEP_WINDOW_S, expect.cm, band, expect.lateral_cm, self.undoing)
         self.sweep_from = self.heading()
         self.sweeps += 1
 
@@ -350,18 +359,27 @@ class CheckedTurn:
             done = True
         if done:
             found = sweep.found  # None: never square to it, so trust the wheels
-            lag = math.copysign(self.settings.sweep_speed_deg_s * LAG_S, self.target)
+            lag = math.copysign(self.settings.sweep_speed_deg_s * LAG_S, self._sweep_sign())
             self.goal = self.target if found is None else found - lag
             if found is None:
                 self.checks = CHECKS  # the sensors cannot tell more: no more checks
             self._enter("back")
             return self._back()
-        self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self.target))
+        self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self._sweep_sign()))
         return Status.RUNNING
+
+    def _sweep_sign(self) -> float:
+        """On in the turn's direction; back against it to undo a turn."""
+        return -self.target if self.undoing else self.target
 
     def _back(self) -> Status:
         """Turn back to the heading square to the wall (or, without one, the wheels')."""
         if self._toward(self.goal, self.settings.sweep_speed_deg_s):
+            return Status.RUNNING
+        if self.undoing:  # square again where the turn began: turn again from here
+            self.undoing = False
+            self.start_deg = self.ctx.odometry()
+            self._enter("turn")
             return Status.RUNNING
         self._enter("after")  # the completion was a turn too: check it
         return Status.RUNNING

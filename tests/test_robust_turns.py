@@ -371,3 +371,26 @@ def test_a_cell_tree_escapes_after_an_incomplete_turn_when_it_checks_its_turns(
     outcome = run_tree(tree, robot, mounts=paper_robot.sensors)
     assert outcome.details["slipped_turns"] == 1
     assert outcome.outcome == "escaped"
+
+
+def test_a_short_turn_with_only_openings_ahead_is_undone_and_turned_again(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Before the right turn only the left wall is near: after the turn it is behind, and
+    # no sensor can square to a wall. The left sensor still reads it (the body turned
+    # short), where it should read the open way ahead; the robot turns back until it is
+    # square to that wall again, where the turn began, and turns again.
+    back_to_square = "left: {after_s: [[0, 9.2], [0.3, 9.0], [0.6, 9.1], [0.9, 9.0], [1.2, 11]]}"
+    robot = make_mock(
+        "segments:\n"
+        "  - sensors: {front: 200, left: 9, right: 200}\n    ends_after_turn_deg: 89.5\n"
+        "  - sensors: {front: 200, left: 9.6, right: 200}\n    ends_after_turn_deg: 10\n"
+        f"  - sensors: {{front: 200, {back_to_square}, right: 200}}\n    ends_after_turn_deg: 75\n"
+        "  - sensors: {front: 200, left: {after_s: [[0, 11], [1.5, 200]]}, right: 200}\n"
+    )
+    outcome = run_tree(make_tree(CELL_TURN.format(check="true")), robot)
+    assert outcome.turns == 1
+    undone = [c for c in robot.commands if c.left_deg_s < c.right_deg_s]
+    assert undone  # turned back, the other way, until square to the wall again
+    assert sweeps(robot) == 2  # the last of the way back to square, and the turn again
+    assert -160.0 < heading(robot, paper_robot) < -110.0  # two turns less the way back

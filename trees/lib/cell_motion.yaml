@@ -33,7 +33,12 @@ trees:
 
   TurnAndDrive:                  # turn to the side `to` (left, right, back, hand, away), then one cell
     Sequence:
-      - TurnTo: {to: "{to}", hand: $hand, speed_deg_s: $turn_speed_deg_s, check: $check_turns}
+      - TurnTo:
+          to: "{to}"
+          hand: $hand
+          speed_deg_s: $turn_speed_deg_s
+          check: $check_turns
+          sweep_deg: 180       # a back turn that slips is short by up to 135 degrees
       - DriveCells: {speed_cm_s: $cell_speed_cm_s}
 
   OpenAt:                        # the side `side` has no wall
