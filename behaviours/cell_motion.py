@@ -209,7 +209,8 @@ class TurnTo(TurnInPlace):
         if self.check and self.quarters:
             sensors = {"front": self.front, "left": self.left, "right": self.right}
             turn = (self.target, self.cruise, 90.0 * self.quarters)
-            self.checked = CheckedTurn(self.name, self.ctx, sensors, turn, CheckSettings.of(self))
+            settings = CheckSettings.of(self)
+            self.checked = CheckedTurn(self.name, self.ctx, sensors, turn, settings, undo=True)
 
     def step(self) -> Status:
         if self.checked is not None:

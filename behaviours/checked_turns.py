@@ -223,9 +223,12 @@ class CheckedTurn:
         sensors: Mapping[str, str],
         turn: tuple[float, float, float],
         settings: CheckSettings,
+        undo: bool = False,
     ) -> None:
         """`turn`: the wheels' target (deg, CCW positive), the cruising rate, and the
-        nominal angle the walls move by (a multiple of 90 to be checked)."""
+        nominal angle the walls move by (a multiple of 90 to be checked). `undo`: a turn
+        short with no wall to square to after it is turned back to the wall it began
+        square to, and turned again (for a robot that turns in the middle of a cell)."""
         self.name, self.ctx, self.sensors, self.settings = name, ctx, dict(sensors), settings
         self.target, self.cruise, self.nominal = turn
         self.start_deg = ctx.odometry()
@@ -238,6 +241,7 @@ class CheckedTurn:
         self.checks = 0  # completions so far
         self.undoing = False  # turning back to where the turn began, to turn again
         self.walls_before: list[Expect] = []  # the walls read before, where they were read
+        self.undo = undo
         self._enter("before")
 
     def _enter(self, phase: str) -> None:
@@ -273,10 +277,10 @@ class CheckedTurn:
         if not self._measured():
             return Status.RUNNING
         before = {s: median(w.values()) for s, w in self.windows.items()}
-        within = self.settings.wall_within_cm
+        within, undo_ok = self.settings.wall_within_cm, self.undo
         self.expects = expectations(self.ctx, self.sensors, self.nominal, before, within)
         self.walls_before = expectations(self.ctx, self.sensors, 0.0, before, within)
-        self.walls_before = [e for e in self.walls_before if not e.open]
+        self.walls_before = [e for e in self.walls_before if not e.open and undo_ok]
         self._enter("turn")
         return self._turn()
 
