@@ -338,7 +338,6 @@ def test_a_misread_after_a_full_turn_makes_no_completion(
     make_tree, make_mock, run_tree, paper_robot, sensor
 ) -> None:
     readings = {"front": "200", "left": "15", "right": "200"}
-    readings[sensor] = "{after_s: [[0, 15 if sensor == 'left' else 200]]}"
     misread = {"front": 12, "left": 255}[sensor]
     good = {"front": 200, "left": 15}[sensor]
     readings[sensor] = f"{{after_s: [[0, {good}], [0.3, {misread}], [0.4, {good}]]}}"
