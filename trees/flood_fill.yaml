@@ -104,11 +104,11 @@ trees:
                         - DriveCells: {cells: "{run_cells}", speed_cm_s: $run_speed_cm_s}
                     - Sequence:
                         - Downhill: {side: left}
-                        - TurnTo: {to: left, speed_deg_s: $run_turn_speed_deg_s}
+                        - TurnTo: {to: left, speed_deg_s: $run_turn_speed_deg_s, check: $check_turns}
                     - Sequence:
                         - Downhill: {side: right}
-                        - TurnTo: {to: right, speed_deg_s: $run_turn_speed_deg_s}
+                        - TurnTo: {to: right, speed_deg_s: $run_turn_speed_deg_s, check: $check_turns}
                     - Sequence:
                         - Downhill: {side: back}
-                        - TurnTo: {to: back, hand: $hand, speed_deg_s: $run_turn_speed_deg_s}
+                        - TurnTo: {to: back, hand: $hand, speed_deg_s: $run_turn_speed_deg_s, check: $check_turns}
           - AtTarget
