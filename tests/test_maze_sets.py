@@ -88,6 +88,8 @@ def test_the_issues_example_and_its_defaults() -> None:
         ("generate:4x4,cell_cm=0", "cell_cm: expected a number from 1 to 1000"),
         ("generate:4x4,algorithm=elers", "algorithm: unknown algorithm 'elers'"),
         ("generate:4x4,seed", "seed: expected seed=VALUE"),
+        ("generate:4x4,seed=", "seed: expected seed=VALUE"),
+        ("generate:4x4,braid=ten", "braid: expected a number from 0 to 100, got 'ten'"),
         ("generate:4x4,seed=1,seed=2", "seed: given twice"),
         ("generate:4x4,,n=2", "an empty key"),
     ],
@@ -125,6 +127,9 @@ def test_a_folder_is_its_maze_files_by_name_and_a_glob_its_matches(tmp_path: Pat
     (folder / "sub.yaml").mkdir()  # a folder, even with a maze's suffix, is no maze
     found = maze_set(str(folder), tmp_path / "unused")
     names = [Path(m.label).name for m in found.mazes]
+    # each maze is its file: the one a trial loads and the one its reproduce command names
+    assert all(m.path == m.label == m.replay for m in found.mazes)
+    assert all(m.path and Path(m.path).parent == folder for m in found.mazes)
     assert names == sorted(names) and len(names) == 2 and all(n.endswith(".yaml") for n in names)
     assert found.name == str(folder)
     globbed = maze_set(str(folder / "*seed1.yaml"), tmp_path / "unused")
@@ -149,4 +154,61 @@ def test_run_takes_one_generated_maze_and_no_more(
     assert main(["run", TREE, "--maze", str(path), "--json"]) in (0, 1)
     assert json.loads(capsys.readouterr().out) == from_spec  # the same maze, the same run
     assert main(["run", TREE, "--maze", "generate:4x4,n=2", "--json"]) == EXIT_BAD_INPUT
-    assert "n: a run takes one maze, got n=2" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        "mazebot: error: --maze generate:4x4,n=2: n: a run takes one maze, got n=2; "
+        "give its seed= instead\n"
+    )
+
+
+def test_an_empty_key_is_named_as_one() -> None:
+    with pytest.raises(MazebotError) as raised:
+        parse_spec("generate:4x4,,n=2")
+    assert str(raised.value) == "--maze generate:4x4,,n=2: an empty key"
+
+
+def test_the_last_seed_is_in_range() -> None:
+    last = SEEDS[1]
+    assert parse_spec(f"generate:4x4,seed={last}").seed == last
+    spec = parse_spec(f"generate:4x4,seed={last - 1},n=2")
+    assert [one.seed for one in spec.each()] == [last - 1, last]
+
+
+def test_a_generated_maze_file_is_named_after_its_spec(tmp_path: Path) -> None:
+    """The names a user finds in --keep-mazes DIR: every key in them, one dot only."""
+    spec = MazeSpec(16, 16, "prims", 12.5, "centre", seed=7, cell_cm=18.5)
+    assert spec.file_name() == "16x16-prims-braid12p5-centre-cell18p5-seed7.yaml"
+    (first,), (second,) = (
+        maze_set(f"generate:4x4,braid={braid},seed=1", tmp_path).mazes for braid in (10, 20)
+    )
+    assert first.path != second.path  # the second does not overwrite the first
+    assert first.path and second.path
+    assert load_maze(first.path).walls != load_maze(second.path).walls
+
+
+def test_the_keep_mazes_folder_is_made_with_its_parents(tmp_path: Path) -> None:
+    folder = tmp_path / "kept" / "16x16"
+    (only,) = maze_sets(["generate:4x4,n=2"], folder)
+    assert [Path(m.path).parent for m in only.mazes if m.path] == [folder, folder]
+    assert all(m.path and Path(m.path).is_file() for m in only.mazes)
+
+
+def test_a_keep_mazes_folder_that_cannot_be_made_is_bad_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    taken = tmp_path / "taken"
+    taken.write_text("a file, not a folder\n", encoding="utf-8")
+    argv = ["trials", TREE, "--maze", "generate:4x4", "-n", "1", "--no-progress"]
+    assert main([*argv, "--keep-mazes", str(taken)]) == EXIT_BAD_INPUT
+    out, err = capsys.readouterr()
+    assert out == "" and err == f"mazebot: error: {taken}: cannot make the folder: File exists\n"
+
+
+def test_a_maze_name_too_long_for_a_folder_is_the_loaders_to_report(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    name = "x" * 300 + ".yaml"  # too long for a file name: looking for a folder fails
+    assert main(["trials", TREE, "--maze", name, "-n", "1", "--no-progress"]) == EXIT_BAD_INPUT
+    out, err = capsys.readouterr()
+    assert (
+        out == "" and err == f"mazebot: error: {name}: cannot read maze file: File name too long\n"
+    )

@@ -7,6 +7,7 @@ twice, and on the dead-end and T-junction mazes.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -28,11 +29,14 @@ from marked_runs import (
 from mazebot.behaviours.passages import MarkPassage, Marks
 from py_trees.common import Status
 
+from mazebot.blackboard import RunBlackboard
 from mazebot.cell_map import STEPS, CellMap, CellPose
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.node import Leaf
 from mazebot.registry import Registry
+from mazebot.trace import TraceWriter
+from mazebot.trace_maps import MapWriter
 
 NORTH, WEST, SOUTH, EAST = 1, 2, 3, 0
 
@@ -77,6 +81,27 @@ def test_marking_counts_as_a_change_of_the_map() -> None:
     assert cell_map.changes == before + 1
 
 
+def test_a_wall_seen_after_a_mark_in_the_same_tick_reaches_the_trace(tmp_path: Path) -> None:
+    """The trace writes a map when its change count moved since the last record: a mark
+    must move it on, never back to a count already written."""
+    board = RunBlackboard(["map"])
+    cell_map = empty_map()
+    board.set("map", cell_map)
+    writer = TraceWriter(tmp_path / "maps.jsonl")
+    maps = MapWriter(board, writer)
+    cell_map.visit((1, 1))
+    cell_map.set_wall((1, 1), WEST, True)
+    maps.write_changed(0.0)
+    cell_map.mark((1, 1), NORTH)  # one tick: a mark, then a wall seen
+    cell_map.set_wall((1, 1), EAST, True)
+    maps.write_changed(0.05)
+    board.close()
+    writer.close()
+    lines = (tmp_path / "maps.jsonl").read_text(encoding="utf-8").splitlines()
+    last = json.loads(lines[-1])["map"]
+    assert last["t"] == 0.05 and last["walls"] == [[0, 1, EAST], [1, 1, EAST]]  # west is 0,1 east
+
+
 # -- MarkPassage and Marks
 
 
@@ -107,6 +132,15 @@ def test_mark_passage_fails_on_a_wall_and_marks_nothing() -> None:
     assert marker.update() == Status.FAILURE
     assert cell_map.marks == {}
     assert "passage west of 2,2 is a wall" in marker.feedback_message
+
+
+def test_mark_passage_says_which_passage_it_marked_and_its_marks() -> None:
+    """What a run's reason shows of the node: the cell as COL,ROW, and the count."""
+    cell_map, pose = empty_map(), CellPose((3, 1), NORTH)
+    marker = node(MarkPassage, cell_map, pose, side="front")
+    for count in (1, 2):
+        assert marker.update() == Status.SUCCESS
+        assert marker.feedback_message == f"passage north of 3,1 marked {count}"
 
 
 @pytest.mark.parametrize(
