@@ -28,13 +28,15 @@ _DISTANCES = Entry("distances", Distances, "a flood's distances to its target")
 _TARGET_DOC = "exit (out of the maze), centre, or cells 'COL,ROW COL,ROW'"
 
 
-def target_cells(text: str, maze_map: CellMap, node: str) -> frozenset[Cell] | str:
-    """The cells a `target` port names in the map's maze, or EXIT; a cell outside the maze
-    is an error (the maze's size is known only when the map is)."""
+def target_cells(
+    text: str, maze_map: CellMap, node: str, port: str = "target"
+) -> frozenset[Cell] | str:
+    """The cells a `target` port (or another, `port`) names in the map's maze, or EXIT; a
+    cell outside the maze is an error (the maze's size is known only when the map is)."""
     try:
         return parse_goal(text, (maze_map.cols, maze_map.rows))
     except ValueError as exc:
-        raise MazebotError(f"{node}: port 'target': {exc}") from None
+        raise MazebotError(f"{node}: port '{port}': {exc}") from None
 
 
 def downhill(distances: Distances, maze_map: CellMap, cell: Cell, direction: int) -> bool:
@@ -167,7 +169,7 @@ class PathProven(Leaf):
     def update(self) -> Status:
         seen = (self.map, self.start, self.goal, self.map.changes)  # cheap: ticked reactively
         if not _same(seen, self._checked):
-            goal = target_cells(self.goal, self.map, self.name)
+            goal = target_cells(self.goal, self.map, self.name, "goal")
             self._proven = proven(self.map, parse_cell(self.start), goal)
             self._checked = seen
         return _status(self._proven)

@@ -150,6 +150,14 @@ def test_a_map_with_nothing_seen_is_flooded_as_an_open_grid() -> None:
     assert not proven(maze_map, (3, 2), [(0, 0)])  # nothing known: no path known
 
 
+def test_proven_takes_its_goal_cells_from_any_iterable_even_a_one_pass_one() -> None:
+    """It floods twice from the goal, so it must not read a generator's cells only once."""
+    maze_map = CellMap(2, 1, 30.0, 1.2, frozenset())
+    maze_map.set_wall((0, 0), 0, False)  # the one wall between the two cells: open
+    assert proven(maze_map, (0, 0), [(1, 0)])
+    assert proven(maze_map, (0, 0), (cell for cell in [(1, 0)]))
+
+
 # -- toward an exit: the flood from outside
 
 

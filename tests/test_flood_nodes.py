@@ -11,12 +11,16 @@ from __future__ import annotations
 
 import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 from typing import ClassVar
 
 import pytest
 from mazebot.backends.mock import MockRobot, parse_scenario
+from mazebot.behaviours import flood as flood_nodes
+from mazebot.behaviours.flood import Flood, PathProven
 from py_trees.common import Status
 
+from mazebot import flood as flood_module
 from mazebot.cell_map import CellMap, CellPose
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
@@ -332,3 +336,71 @@ def test_ends_own_run_must_be_true_or_false(tmp_path, registry, paper_robot) -> 
     text = "ends_own_run: yes please\ntrees:\n  Main: StartMap\n"
     found = problems(text, tmp_path, registry, paper_robot)
     assert "bad.yaml:1:15: 'ends_own_run' must be true or false" in found, found
+
+
+# -- the nodes on their own: a target outside the maze, the reasons, when PathProven works again
+
+
+def lone(kind: type[Leaf], cell_map: CellMap, **values: object) -> Leaf:
+    """A node with its ports set and the map handed to it, as the blackboard would, and a
+    blackboard that takes what it writes."""
+    made = kind(kind.__name__, values)
+    made.map = cell_map  # type: ignore[attr-defined]
+    made.ctx = SimpleNamespace(blackboard=SimpleNamespace(set=lambda key, value: None))
+    return made
+
+
+def small_map() -> CellMap:
+    return CellMap(3, 3, 30.0, 1.2, "centre")
+
+
+@pytest.mark.parametrize(("kind", "port"), [("Flood", "target"), ("PathProven", "goal")])
+def test_a_target_cell_outside_the_maze_is_an_error_naming_the_node(kind, port) -> None:
+    """Only the map knows the maze's size, so the check waits for it: 3,0 is outside 3x3."""
+    made = lone(Flood if kind == "Flood" else PathProven, small_map(), **{port: "1,1 3,0"})
+    with pytest.raises(MazebotError) as caught:
+        made.update()
+    assert str(caught.value) == f"{kind}: port '{port}': goal cell 3,0 is outside 3x3"
+
+
+def test_flood_says_how_many_cells_reach_the_target() -> None:
+    walled = small_map()
+    walled.set_wall((0, 0), EAST, True)
+    walled.set_wall((0, 0), NORTH, True)  # the corner cut off from the rest
+    made = lone(Flood, walled, target="2,2")
+    assert made.update() == Status.SUCCESS
+    assert made.feedback_message == "8 cells reach the target"
+
+
+def test_path_proven_works_the_path_out_again_only_when_the_map_changes(monkeypatch) -> None:
+    """Ticked reactively, it looks again only at a changed map (or another one)."""
+    calls: list[bool] = []
+
+    def counted(*args: object) -> bool:
+        calls.append(flood_module.proven(*args))
+        return calls[-1]
+
+    monkeypatch.setattr(flood_nodes, "proven", counted)
+    cell_map = small_map()
+    made = lone(PathProven, cell_map, start="0,0", goal="0,1")
+    assert [made.update() for _ in range(3)] == [Status.FAILURE] * 3
+    assert calls == [False]
+    cell_map.set_wall((0, 0), NORTH, False)  # the one-cell path seen open
+    assert [made.update() for _ in range(3)] == [Status.SUCCESS] * 3
+    assert calls == [False, True]
+    made.map = small_map()  # another map, as it was at first
+    assert made.update() == Status.FAILURE
+    assert calls == [False, True, False]
+
+
+def test_downhill_cells_counts_no_more_than_most_and_says_how_many(run_tree) -> None:
+    Seen.walls = box(WEST_AND_NORTH)
+    steps = (
+        'Flood: {target: "2,2", unknown: wall}',
+        'DownhillCells: {most: 1, cells: "{run}"}',
+        'KeepCount: {count: "{run}"}',
+    )
+    assert succeeds(run_tree, *steps)  # two cells north downhill, one counted
+    assert KeepCount.kept == [1]
+    outcome = run_tree(tree(*steps, start="0,2", heading="south"))  # back: uphill
+    assert "at DownhillCells: 0 cells straight ahead" in outcome.reason, outcome.reason
