@@ -38,6 +38,10 @@ RISE_CM = 1.0
 PLATEAU = 0.03
 """Readings within this share of the nearest reading of a sweep are square to the wall."""
 
+STRETCH_DEG = 20.0
+"""A sweep whose readings pass through the band about the predicted wall for this many
+degrees has passed square to it, valley or not."""
+
 OPEN_SHARE = 0.5
 """A sensor turned to look where no wall was near reads at least this share of
 `wall_within_cm` (a short turn leaves it on a near wall)."""
@@ -142,6 +146,7 @@ class Sweep:
         self.expected, self.band, self.lateral = expected, band, lateral
         self.peak = math.inf if inside else -math.inf  # the highest median since the last valley
         self.valley: list[tuple[float, float]] = []  # (heading, median) since the fall began
+        self.near: list[float] = []  # headings of the medians in the band, since they entered it
         self.found: float | None = None  # the heading square to the wall, once known
 
     def median(self, now: float, reading: float) -> float | None:
@@ -169,14 +174,39 @@ class Sweep:
         if middle is None:
             return
         at = median([*past, heading])  # the median belongs to the middle of its window
+        stretch = self._stretch(at, middle)
         if self.ends(middle):
             self.found = self._square()
+        elif stretch is not None:
+            self.found = stretch
         elif self.valley and self._left(min(m for _, m in self.valley), middle):
             self.valley, self.peak = [], middle  # a valley elsewhere: look on
         elif self.valley or middle < self.peak * (1 - PLATEAU):
             self.valley.append((at, middle))
         else:
             self.peak = max(self.peak, middle)
+
+    def _stretch(self, at: float, reading: float) -> float | None:
+        """The middle of a stretch of `STRETCH_DEG` or more whose medians were in the band
+        about the predicted distance, once a median leaves it; else None. It finds square
+        where there was no valley: the readings of a nearer wall beside it rose straight
+        into those of the wall (turning out of a corner), with no fall to begin one."""
+        if abs(reading - self.expected) <= self.band:
+            self.near.append(at)
+            return None
+        near, self.near = self.near, []
+        return self.middle_of(near)
+
+    @staticmethod
+    def middle_of(near: Sequence[float]) -> float | None:
+        """The middle of a stretch of headings, if it is `STRETCH_DEG` or more."""
+        if near and abs(near[-1] - near[0]) >= STRETCH_DEG:
+            return (near[0] + near[-1]) / 2
+        return None
+
+    def last_stretch(self) -> float | None:
+        """At the end of a sweep: the middle of the stretch it ended in, if long enough."""
+        return self.found if self.found is not None else self.middle_of(self.near)
 
     def _square(self) -> float:
         """The heading in the middle of the valley's readings near its bottom. A sensor set
@@ -356,7 +386,10 @@ class CheckedTurn:
         )
         sweep.add(now, heading, self.ctx.distance(sensor))
         if not done and abs(heading - self.sweep_from) >= self.settings.sweep_deg:
-            if self.sweeps < SWEEPS:  # no wall where predicted: the sweep slipped too?
+            sweep.found = sweep.last_stretch()
+            if (
+                sweep.found is None and self.sweeps < SWEEPS
+            ):  # no wall where predicted: the sweep slipped too?
                 self._start_sweep()
                 self.ctx.stop()  # a new turn: the tyres grip again
                 return Status.RUNNING

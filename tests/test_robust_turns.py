@@ -234,6 +234,45 @@ def test_a_sweep_finds_the_middle_of_a_symmetric_valley(square, distance) -> Non
     assert found == pytest.approx(square, abs=4.0)
 
 
+def corner_sweep(sweep: Sweep, square: float, until: float) -> float | None:
+    """Turning out of a corner toward square: a near wall's readings rise straight into
+    the predicted wall's (no fall, no valley), flat within 1 cm of 13 cm for 30 degrees
+    either side of square, then rise away; every 3 degrees, from `square` - 90 to `until`."""
+    for i in range(80):
+        h = square - 90 + 3 * i
+        if h > until:
+            return None
+        off = h - square
+        reading = 5 + 8 * (h - square + 90) / 60 if off < -30 else 13 + max(0.0, abs(off) - 30) / 3
+        sweep.add(i * 0.05, h, reading + 0.02 * off)  # the plateau leans: no lone minimum
+        if sweep.found is not None:
+            return sweep.found
+    return None
+
+
+@given(st.floats(-40, 40))
+def test_a_sweep_out_of_a_corner_finds_the_middle_of_the_stretch_at_the_wall(square) -> None:
+    found = corner_sweep(Sweep(0.11, 13.4, 2.4, 0.0), square, square + 120)
+    assert found == pytest.approx(square, abs=6.0)
+
+
+@given(st.floats(-40, 40))
+def test_a_sweep_cut_short_in_the_stretch_at_the_wall_ends_in_its_middle(square) -> None:
+    """The sweep's limit comes 20 degrees past square, in the stretch (which began where the
+    rising readings came within the band, 45 degrees before square): its middle so far,
+    short of square, which the check after it measures again."""
+    sweep = Sweep(0.11, 13.4, 2.4, 0.0)
+    assert corner_sweep(sweep, square, square + 20) is None
+    assert sweep.last_stretch() == pytest.approx(square - 12.5, abs=3.0)
+
+
+def test_a_stretch_shorter_than_its_least_is_no_square() -> None:
+    sweep = Sweep(0.11, 13.4, 2.4, 0.0)
+    for i, reading in enumerate([5, 5, 5, 12, 13, 13, 13, 30, 30, 30]):
+        sweep.add(i * 0.05, 2.0 * i, reading)  # 2 degrees a reading: 8 degrees at the wall
+    assert sweep.found is None and sweep.last_stretch() is None
+
+
 # -- load-time errors
 
 
@@ -276,7 +315,7 @@ def slipping_once(profile: RobotProfile, at: int, maze: Maze = PAPER) -> SimRobo
     return robot
 
 
-@pytest.mark.parametrize("at", [1, 3])
+@pytest.mark.parametrize("at", [1, 3, 5])  # 5: the last corner, out of it toward the exit
 def test_the_robust_tree_escapes_the_paper_maze_after_an_incomplete_turn(
     make_tree, run_tree, paper_robot, at
 ) -> None:
