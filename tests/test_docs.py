@@ -701,6 +701,13 @@ QUOTES = [
     # docs/results.md
     Quote(
         "docs/results.md",
+        "mazebot run trees/hill_climb_robust.yaml",
+        r'"escaped after (\d+) turns at ([\d.]+) s", ([\d.]+) cm\)',
+        outcome_of("turns", "time_s", "distance_cm"),
+        runs=("mazebot run trees/hill_climb_robust.yaml --json",),
+    ),
+    Quote(
+        "docs/results.md",
         "mazebot trials trees/hill_climb.yaml -n 10 --preset paper --seed 0",
         r"prints the same first 10 trials:\)\n\n(\|.*?)\n\n",
         lambda r: table_rows(first_table(r.lines)),
