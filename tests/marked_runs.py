@@ -9,12 +9,11 @@ import textwrap
 from pathlib import Path
 from typing import Any, ClassVar
 
+from maze_files import generated_file
 from py_trees.common import Status
 
 from mazebot.cell_map import STEPS, CellMap
-from mazebot.generate import generate
 from mazebot.maze import load_maze
-from mazebot.maze_writer import to_yaml
 from mazebot.node import Leaf
 from mazebot.node_type import NodeType
 from mazebot.outcome import Outcome
@@ -44,9 +43,10 @@ def write_mazes(folder: Path) -> dict[str, Path]:
     """The GENERATED mazes as YAML files of 30 cm cells, by name."""
     files = {}
     for name, (cols, rows, algorithm, braid, goal, seed) in zip(NAMES, GENERATED, strict=True):
-        maze = generate(cols, rows, algorithm, braid_pct=braid, goal=goal, seed=seed)
-        files[name] = folder / f"{name}.yaml"
-        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
+        size = (cols, rows)
+        files[name] = generated_file(
+            folder, name, size, algorithm, goal=goal, seed=seed, braid_pct=braid
+        )
     return files
 
 

@@ -13,13 +13,12 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import pytest
+from maze_files import generated_file
 from py_trees.common import Status
 
 from mazebot.cell_map import STEPS, CellMap, CellPose
-from mazebot.generate import generate
 from mazebot.maze import Maze, load_maze
 from mazebot.maze_params import MAZE_PARAMS, maze_params
-from mazebot.maze_writer import to_yaml
 from mazebot.node import Leaf
 from mazebot.node_type import NodeType
 from mazebot.outcome import Outcome
@@ -73,9 +72,7 @@ def mazes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     files = {}
     for cols, rows, algorithm, seed in GENERATED:
         name = f"{algorithm}_{cols}x{rows}_{seed}"
-        maze = generate(cols, rows, algorithm, goal="exit", seed=seed)
-        files[name] = folder / f"{name}.yaml"
-        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
+        files[name] = generated_file(folder, name, (cols, rows), algorithm, goal="exit", seed=seed)
     files["island"] = folder / "island.yaml"
     files["island"].write_text(ISLAND, encoding="utf-8")
     return files

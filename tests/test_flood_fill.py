@@ -12,9 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from maze_files import generated_file
 
-from mazebot.generate import generate
-from mazebot.maze_writer import to_yaml
 from mazebot.outcome import Outcome
 from mazebot.session import run
 from mazebot.settings import RunSettings
@@ -68,14 +67,12 @@ def mazes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     files = {}
     for cols, rows, algorithm, braid, seed in GENERATED:
         name = f"{algorithm}_{cols}x{rows}_b{braid}_{seed}"
-        maze = generate(cols, rows, algorithm, braid, goal="centre", seed=seed)
-        files[name] = folder / f"{name}.yaml"
-        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
+        files[name] = generated_file(
+            folder, name, (cols, rows), algorithm, goal="centre", seed=seed, braid_pct=braid
+        )
     for cols, rows, algorithm, seed in EXITS:
         name = f"exit_{algorithm}_{cols}x{rows}_{seed}"
-        maze = generate(cols, rows, algorithm, goal="exit", seed=seed)
-        files[name] = folder / f"{name}.yaml"
-        files[name].write_text(to_yaml(maze, name, "a test maze", 30), encoding="utf-8")
+        files[name] = generated_file(folder, name, (cols, rows), algorithm, goal="exit", seed=seed)
     files["corridor"] = folder / "corridor.yaml"
     files["corridor"].write_text(CORRIDOR, encoding="utf-8")
     return files
