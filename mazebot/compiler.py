@@ -20,7 +20,7 @@ from py_trees.behaviour import Behaviour
 from mazebot.errors import Mark, MazebotError, Problems, unknown
 from mazebot.node import BlackboardKey
 from mazebot.ports import REQUIRED, KeyRef, Port
-from mazebot.registry import SUBTREE, Registry, default_registry
+from mazebot.registry import SUBTREE, NodeType, Registry, default_registry
 from mazebot.source import load_text
 from mazebot.treefile import MAX_NODES, Node, ParamRef, TreeFile, read_tree_file
 
@@ -193,6 +193,14 @@ class _Compiler:
                 )
                 continue
             values[key] = self._port_value(port, raw, mark, node.path)
+        self._defaults_and_checks(node, node_type, values)
+        if node.type == SUBTREE:
+            self._check_subtree(node, values)
+        return values
+
+    def _defaults_and_checks(self, node: Node, node_type: NodeType, values: dict[str, Any]) -> None:
+        """The defaults of the ports not written (a required one missing is reported), then
+        the node type's own check of its ports together, and counts of children."""
         for port in node_type.ports:
             if port.name not in node.ports:
                 if port.default is REQUIRED:
@@ -211,21 +219,23 @@ class _Compiler:
                 if wrong:
                     mark = node.value_marks.get(port.name, node.mark)
                     self.problems.add(mark, f"port '{port.name}': {wrong}", node.path)
-        if node.type == SUBTREE:
-            for key in ("id", "_autoremap"):
-                if isinstance(values.get(key), KeyRef):
-                    self.problems.add(
-                        node.value_marks[key],
-                        f"port '{key}' of SubTree is read when the file loads; it takes a value "
-                        "or a $parameter, not a blackboard entry",
-                        node.path,
-                    )
-            tree_id = values.get("id")
-            if isinstance(tree_id, str) and tree_id not in self.source.trees:
+
+    def _check_subtree(self, node: Node, values: dict[str, Any]) -> None:
+        """A SubTree's id and _autoremap are read when the file loads; the id must name a
+        tree of the file."""
+        for key in ("id", "_autoremap"):
+            if isinstance(values.get(key), KeyRef):
                 self.problems.add(
-                    node.value_marks["id"], unknown("tree", tree_id, self.source.trees), node.path
+                    node.value_marks[key],
+                    f"port '{key}' of SubTree is read when the file loads; it takes a value "
+                    "or a $parameter, not a blackboard entry",
+                    node.path,
                 )
-        return values
+        tree_id = values.get("id")
+        if isinstance(tree_id, str) and tree_id not in self.source.trees:
+            self.problems.add(
+                node.value_marks["id"], unknown("tree", tree_id, self.source.trees), node.path
+            )
 
     def _port_value(self, port: Port, raw: Any, mark: Mark, path: str) -> Any:
         if port.direction == "out":

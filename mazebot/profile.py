@@ -292,6 +292,48 @@ def _check_ports(
             problems.add(where, f"port '{port}' is used by {wheel} and by {device}", path)
 
 
+def _read_body(fields: Fields) -> Body:
+    body = Body(
+        length_cm=fields.number("length_cm", within=BODY_SIZE_CM),
+        width_cm=fields.number("width_cm", within=BODY_SIZE_CM),
+        front_cm=fields.number("front_cm", within=FRONT_CM),
+        mass_kg=fields.number("mass_kg", Body.mass_kg, within=MASS_KG),
+    )
+    fields.done()
+    return body
+
+
+def _read_sensors(top: Fields) -> dict[str, SensorMount]:
+    sensors: dict[str, SensorMount] = {}
+    for sensor_name, _value, _mark in top.items("sensors"):
+        s = top.child("sensors").child(sensor_name)
+        sensors[sensor_name] = SensorMount(
+            name=sensor_name,
+            port=s.text("port"),
+            x_cm=s.number("x_cm", within=SENSOR_PLACE_CM),
+            y_cm=s.number("y_cm", within=SENSOR_PLACE_CM),
+            heading_deg=s.number("heading_deg", within=SENSOR_HEADING_DEG),
+        )
+        s.done()
+    return sensors
+
+
+def _read_presets(
+    top: Fields, motor_model: MotorModel, ultrasonic_model: UltrasonicModel
+) -> dict[str, Preset]:
+    """Each preset's models: the profile's, with the preset's numbers over them."""
+    presets: dict[str, Preset] = {}
+    for preset_name, _value, _mark in top.items("presets"):
+        p = top.child("presets").child(preset_name)
+        presets[preset_name] = Preset(
+            name=preset_name,
+            motor_model=_read_model(p.child("motor_model"), motor_model),
+            ultrasonic_model=_read_model(p.child("ultrasonic_model"), ultrasonic_model),
+        )
+        p.done()
+    return presets
+
+
 def load_profile(path: str | Path) -> RobotProfile:
     """Read and check a robot profile; every mistake is reported at once."""
     data = load_file(path, "robot profile")
@@ -307,39 +349,14 @@ def load_profile(path: str | Path) -> RobotProfile:
     right_port = motors.text("right_port", "outC")
     max_speed = motors.number("max_speed_deg_s", 1050.0, within=MAX_SPEED_DEG_S)
     motors.done()
-    body_fields = top.child("body")
-    body = Body(
-        length_cm=body_fields.number("length_cm", within=BODY_SIZE_CM),
-        width_cm=body_fields.number("width_cm", within=BODY_SIZE_CM),
-        front_cm=body_fields.number("front_cm", within=FRONT_CM),
-        mass_kg=body_fields.number("mass_kg", Body.mass_kg, within=MASS_KG),
-    )
-    body_fields.done()
-    sensors: dict[str, SensorMount] = {}
-    for sensor_name, _value, _mark in top.items("sensors"):
-        s = top.child("sensors").child(sensor_name)
-        sensors[sensor_name] = SensorMount(
-            name=sensor_name,
-            port=s.text("port"),
-            x_cm=s.number("x_cm", within=SENSOR_PLACE_CM),
-            y_cm=s.number("y_cm", within=SENSOR_PLACE_CM),
-            heading_deg=s.number("heading_deg", within=SENSOR_HEADING_DEG),
-        )
-        s.done()
+    body = _read_body(top.child("body"))
+    sensors = _read_sensors(top)
     if not sensors:
         problems.add(top.mark, "a robot needs at least one sensor under 'sensors'")
     _check_ports(top, left_port, right_port, sensors, problems)
     motor_model = _read_model(top.child("motor_model"), MotorModel())
     ultrasonic_model = _read_model(top.child("ultrasonic_model"), UltrasonicModel())
-    presets: dict[str, Preset] = {}
-    for preset_name, _value, _mark in top.items("presets"):
-        p = top.child("presets").child(preset_name)
-        presets[preset_name] = Preset(
-            name=preset_name,
-            motor_model=_read_model(p.child("motor_model"), motor_model),
-            ultrasonic_model=_read_model(p.child("ultrasonic_model"), ultrasonic_model),
-        )
-        p.done()
+    presets = _read_presets(top, motor_model, ultrasonic_model)
     top.done()
     problems.raise_if_any()
     return RobotProfile(

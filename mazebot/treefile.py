@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from mazebot.errors import Mark, MazebotError, Problems, unknown
+from mazebot.node_type import NodeType
 from mazebot.ports import KeyRef
 from mazebot.registry import Registry
 from mazebot.schema import Fields
@@ -86,6 +87,10 @@ def read_tree_file(path: str | Path, registry: Registry, problems: Problems) -> 
     return tree_file
 
 
+_UNREAD = object()
+"""What `_Reader._load` gives for an include that cannot be read."""
+
+
 class _Reader:
     def __init__(self, registry: Registry, problems: Problems) -> None:
         self.registry = registry
@@ -94,8 +99,36 @@ class _Reader:
         self.nodes = 0  # read so far, in every file
 
     def read(self, path: Path, included_at: Mark | None) -> TreeFile | None:
+        """One file and, first, its includes; None if it cannot be read (reported)."""
+        data = self._load(path, included_at)
+        if data is _UNREAD:
+            return None
+        self.loaded.add(path.resolve())  # after reading: a path that cannot be read may not resolve
+        file = str(path)
+        top = Fields(data, self.problems, "", Mark(file, 1, 1))
+        if data is None:
+            self.problems.add(Mark(file, 1, 1), "the tree file is empty; it needs 'trees'")
+        result = TreeFile(file, "", {}, {}, {}, {}, top.text("description", ""))
+        result.ends_own_run = top.flag("ends_own_run", False)  # the file's own, not an include's
+        self._includes(top, path, result)
+        self._params(top, result)
+        self._blackboard(top, result)
+        own_trees = self._trees(top, result)
+        if "trees" not in top.data and isinstance(data, Map):  # else already reported
+            self.problems.add(top.mark, "missing 'trees': a tree file defines at least one tree")
+        result.main = top.text("main", own_trees[0] if own_trees else "")
+        if "main" in top.data and result.main not in result.trees:
+            self.problems.add(top.where("main"), unknown("tree", result.main, result.trees))
+        if not result.main and "trees" in top.data and top.data["trees"] in (None, {}):
+            self.problems.add(top.where("trees"), "'trees' is empty: define at least one tree")
+        top.done()
+        return result
+
+    def _load(self, path: Path, included_at: Mark | None) -> Any:
+        """The file's YAML; `_UNREAD` for an include that cannot be read (reported where it
+        is included). The main file's own errors are raised."""
         try:
-            data = load_file(path, "tree file")
+            return load_file(path, "tree file")
         except MazebotError as error:
             if included_at is None:
                 raise
@@ -107,14 +140,10 @@ class _Reader:
             else:  # a file that cannot be read: "lib.yaml: cannot read tree file: ..."
                 reason = problem.message.removeprefix(f"{path}: ")
                 self.problems.add(included_at, f"cannot include {path}: {reason}")
-            return None
-        self.loaded.add(path.resolve())  # after reading: a path that cannot be read may not resolve
-        file = str(path)
-        top = Fields(data, self.problems, "", Mark(file, 1, 1))
-        if data is None:
-            self.problems.add(Mark(file, 1, 1), "the tree file is empty; it needs 'trees'")
-        result = TreeFile(file, "", {}, {}, {}, {}, top.text("description", ""))
-        result.ends_own_run = top.flag("ends_own_run", False)  # the file's own, not an include's
+            return _UNREAD
+
+    def _includes(self, top: Fields, path: Path, result: TreeFile) -> None:
+        """Read each included file once, relative to this one, and merge it in."""
         for inc, mark in top.sequence("include"):
             if not isinstance(inc, str):
                 self.problems.add(mark, f"an include is a file name, got {short_repr(inc)}")
@@ -133,6 +162,8 @@ class _Reader:
             included = self.read(inc_path, mark)
             if included is not None:
                 self._merge(result, included)
+
+    def _params(self, top: Fields, result: TreeFile) -> None:
         for name, value, mark in top.items("params"):
             if not _KEY_NAME.match(name):
                 self.problems.add(mark, f"'{name}' is not a parameter name ({_NAME_RULE})")
@@ -146,6 +177,8 @@ class _Reader:
                 )
                 value = None
             result.params[name] = Param(name, value, mark)
+
+    def _blackboard(self, top: Fields, result: TreeFile) -> None:
         for key, value, mark in top.items("blackboard"):
             if not _KEY_NAME.match(key):
                 self.problems.add(mark, f"'{key}' is not a blackboard entry name ({_NAME_RULE})")
@@ -156,6 +189,9 @@ class _Reader:
                 )
             result.blackboard[key] = value
             result.blackboard_marks[key] = mark
+
+    def _trees(self, top: Fields, result: TreeFile) -> list[str]:
+        """The file's own trees, in order (an included tree of the same name is an error)."""
         own_trees: list[str] = []
         for name, value, mark in top.items("trees"):
             if name in result.trees:
@@ -168,15 +204,7 @@ class _Reader:
             if node is not None:
                 result.trees[name] = node
                 own_trees.append(name)
-        if "trees" not in top.data and isinstance(data, Map):  # else already reported
-            self.problems.add(top.mark, "missing 'trees': a tree file defines at least one tree")
-        result.main = top.text("main", own_trees[0] if own_trees else "")
-        if "main" in top.data and result.main not in result.trees:
-            self.problems.add(top.where("main"), unknown("tree", result.main, result.trees))
-        if not result.main and "trees" in top.data and top.data["trees"] in (None, {}):
-            self.problems.add(top.where("trees"), "'trees' is empty: define at least one tree")
-        top.done()
-        return result
+        return own_trees
 
     def _merge(self, into: TreeFile, included: TreeFile) -> None:
         for name, node in included.trees.items():
@@ -230,22 +258,9 @@ class _Reader:
                 body = _with_children(body)
             count = self._body(node, body, body_mark, "children")
         elif node_type.category == "decorator":
-            if isinstance(body, Seq):
-                self.problems.add(mark, _children_message(type_name, "decorator", len(body)), here)
+            if not self._decorator_body_ok(node, node_type, body):
                 return None
-            if (
-                isinstance(body, Map)
-                and "child" not in body
-                and self._side_by_side(body, here, {"name", *(p.name for p in node_type.ports)})
-            ):
-                return None
-            if (
-                body is None
-                or isinstance(body, str)
-                or (isinstance(body, Map) and len(body) == 1 and next(iter(body))[:1].isupper())
-            ):
-                body = _with_child(body, body_mark)
-            count = self._body(node, body, body_mark, "child")
+            count = self._body(node, _decorated(body, body_mark), body_mark, "child")
         else:
             count = self._body(node, body, body_mark, None)
         node.written_children = count or 0
@@ -253,6 +268,20 @@ class _Reader:
         if count is not None and (count < lo or (hi is not None and count > hi)):
             self.problems.add(mark, _children_message(type_name, node_type.category, count), here)
         return node
+
+    def _decorator_body_ok(self, node: Node, node_type: NodeType, body: Any) -> bool:
+        """False, reported, for a decorator given a list of children, or its child written
+        beside its ports."""
+        if isinstance(body, Seq):
+            message = _children_message(node.type, "decorator", len(body))
+            self.problems.add(node.mark, message, node.path)
+            return False
+        allowed = {"name", *(p.name for p in node_type.ports)}
+        return not (
+            isinstance(body, Map)
+            and "child" not in body
+            and self._side_by_side(body, node.path, allowed)
+        )
 
     def _side_by_side(self, value: Map, path: str, allowed: set[str]) -> bool:
         """Report a node written beside its own ports, or nodes beside each other, in one
@@ -364,6 +393,18 @@ def _not_finite(value: Any) -> bool:
 def _with_children(items: Seq) -> Map:
     body = Map(children=items)
     body.mark, body.key_marks, body.value_marks = items.mark, {}, {"children": items.mark}
+    return body
+
+
+def _decorated(body: Any, body_mark: Mark) -> Any:
+    """A decorator's body with its child under `child`, where it was written alone (a node
+    type, or `Type: ports`) or left out."""
+    if (
+        body is None
+        or isinstance(body, str)
+        or (isinstance(body, Map) and len(body) == 1 and next(iter(body))[:1].isupper())
+    ):
+        return _with_child(body, body_mark)
     return body
 
 
