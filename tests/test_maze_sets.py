@@ -13,11 +13,13 @@ from hypothesis import strategies as st
 
 from mazebot.cli import EXIT_BAD_INPUT, main
 from mazebot.errors import MazebotError
-from mazebot.generate import ALGORITHMS, SEEDS
+from mazebot.generate import ALGORITHMS, SEEDS, SIZE
 from mazebot.maze import load_maze
 from mazebot.maze_command import Options, maze_text
 from mazebot.maze_sets import (
     MAX_GENERATED,
+    MazeEntry,
+    MazeSet,
     MazeSpec,
     maze_set,
     maze_sets,
@@ -25,6 +27,7 @@ from mazebot.maze_sets import (
     single_spec,
     write_maze,
 )
+from mazebot.shipped import DEFAULT_MAZE
 
 ROOT = Path(__file__).resolve().parents[1]
 TREE = str(ROOT / "trees" / "hill_climb.yaml")
@@ -212,3 +215,44 @@ def test_a_maze_name_too_long_for_a_folder_is_the_loaders_to_report(
     assert (
         out == "" and err == f"mazebot: error: {name}: cannot read maze file: File name too long\n"
     )
+
+
+def test_a_shipped_maze_is_found_by_its_name_and_run_again_by_its_file(tmp_path: Path) -> None:
+    """`--maze paper` is mazes/paper.yaml: the file a trial loads, its label and its replay."""
+    paper = str(DEFAULT_MAZE)
+    assert maze_set("paper", tmp_path) == MazeSet("paper", (MazeEntry(paper, paper, paper),))
+    assert Path(paper).parts[-2:] == ("mazes", "paper.yaml")
+
+
+def test_a_name_is_looked_up_among_the_shipped_mazes_only(tmp_path: Path) -> None:
+    """`hill_climb` is a shipped tree, not a maze, and `nope.yaml` nothing: each is left as
+    given for the maze loader to report, not taken for a tree or an empty glob."""
+    for name in ("hill_climb", "nope.yaml"):
+        assert maze_set(name, tmp_path) == MazeSet(name, (MazeEntry(name, name, name),))
+    assert not tmp_path.exists() or not any(tmp_path.iterdir())  # nothing generated
+
+
+def test_an_empty_folder_or_glob_is_named_in_its_message(tmp_path: Path) -> None:
+    pattern = str(tmp_path / "*.txt")
+    for argument, where in ((str(tmp_path), "in the folder"), (pattern, "matching the glob")):
+        with pytest.raises(MazebotError) as raised:
+            maze_set(argument, tmp_path)
+        assert str(raised.value) == f"--maze {argument}: no maze files (.yaml, .yml, .txt) {where}"
+
+
+def test_a_glob_set_is_named_by_its_glob(tmp_path: Path) -> None:
+    path = write_maze(MazeSpec(4, 4, seed=1), tmp_path)
+    pattern = str(tmp_path / "*.yaml")
+    assert maze_set(pattern, tmp_path / "unused") == MazeSet(
+        pattern, (MazeEntry(str(path), str(path), str(path)),)
+    )
+
+
+def test_a_spec_takes_the_largest_size_and_a_capital_x() -> None:
+    top = SIZE[1]
+    assert parse_spec(f"generate:{top}x{top}") == MazeSpec(top, top)
+    assert parse_spec(f"generate:{top}X3") == MazeSpec(top, 3)
+    assert parse_spec(f"generate:3x{top}") == MazeSpec(3, top)
+    for size in (f"{top + 1}x3", f"3x{top + 1}"):
+        with pytest.raises(MazebotError, match="columns and rows must each be 3 to 64"):
+            parse_spec(f"generate:{size}")
