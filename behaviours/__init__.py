@@ -10,6 +10,7 @@ from mazebot.behaviours.flood import AtTarget, Downhill, DownhillCells, Flood, P
 from mazebot.behaviours.map_conditions import AtGoal, TurnCount, Visited, WallAt
 from mazebot.behaviours.mapping import SenseWalls, StartMap
 from mazebot.behaviours.motion import DriveDistance, DriveUntil, Stop, Turn
+from mazebot.behaviours.parallel import DriveParallelUntil
 from mazebot.behaviours.passages import MarkPassage, Marks
 from mazebot.behaviours.sensing import (
     OutOfMaze,
@@ -21,6 +22,7 @@ from mazebot.behaviours.sensing import (
 
 NODES = (
     DriveUntil,
+    DriveParallelUntil,
     DriveDistance,
     Turn,
     TurnChecked,

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from mazebot.behaviours.action import Action, timeout_port
 from mazebot.behaviours.filtering import Window, enough, median_with
-from mazebot.behaviours.mapping import SENSOR_PORTS
-from mazebot.behaviours.parallel import Parallel
 from py_trees.common import Status
 
 from mazebot.node import Leaf
@@ -39,30 +37,22 @@ class DriveUntil(Action):
             "decide on the median of the readings of this long (0: each reading alone)",
             low=0,
         ),
-        In("keep_parallel", bool, False, doc="steer parallel to the side walls (not in the paper)"),
-        *SENSOR_PORTS[1:],
         timeout_port(60.0),
     )
     sensor: str
     below_cm: float
     speed_cm_s: float
     median_s: float
-    keep_parallel: bool
-    left: str
-    right: str
 
     def initialise(self) -> None:
         super().initialise()
         self.moving = False
         self.window = Window(self.median_s)
-        self.parallel = Parallel(self.ctx, self.left, self.right) if self.keep_parallel else None
 
     def step(self) -> Status:
         if self._close():
             return Status.SUCCESS
-        if self.parallel is not None:
-            self.ctx.drive(self.speed_cm_s, self.parallel.turn_deg_s())
-        elif not self.moving:
+        if not self.moving:
             self.ctx.drive(self.speed_cm_s)
             self.moving = True
         return Status.RUNNING

@@ -5,7 +5,7 @@ that gripped less), and an ultrasonic cone 20 degrees wide cannot tell a few deg
 standing still. Driving along a wall can: 5 degrees off it, the side reading changes by
 nearly 1 cm every 10 cm. `Parallel` fits that change over the last stretch of a drive and
 steers the error away, so the next wall is met square and the error does not add up from
-one leg to the next.
+one leg to the next. `DriveParallelUntil` is the paper's `DriveUntil` driven so.
 """
 
 from __future__ import annotations
@@ -14,7 +14,10 @@ import math
 from collections import deque
 from collections.abc import Sequence
 
-from mazebot.behaviours.mapping import median
+from mazebot.behaviours.action import timeout_port
+from mazebot.behaviours.mapping import SENSOR_PORTS, median
+from mazebot.behaviours.motion import DriveUntil
+from py_trees.common import Status
 
 from mazebot.context import RunContext
 
@@ -84,3 +87,26 @@ class Parallel:
             track.clear()
         if reading < NEAR_CM:
             track.append((travelled, self.sides[sensor] * reading, heading))
+
+
+class DriveParallelUntil(DriveUntil):
+    """`DriveUntil`, steered parallel to the side walls it passes (not in the paper): the
+    robust hill climber's legs, so each wall is met square."""
+
+    ports = (
+        *(port for port in DriveUntil.ports if port.name != "timeout_s"),
+        *SENSOR_PORTS[1:],  # the side sensors it steers by
+        timeout_port(60.0),
+    )
+    left: str
+    right: str
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.parallel = Parallel(self.ctx, self.left, self.right)
+
+    def step(self) -> Status:
+        if self._close():
+            return Status.SUCCESS
+        self.ctx.drive(self.speed_cm_s, self.parallel.turn_deg_s())
+        return Status.RUNNING

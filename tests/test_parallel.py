@@ -1,5 +1,5 @@
-"""DriveUntil's keep_parallel: a drive started a few degrees off a corridor's walls meets the
-wall ahead square, by the slope of the side readings (behaviours/parallel.py)."""
+"""DriveParallelUntil: a drive started a few degrees off a corridor's walls meets the wall
+ahead square, by the slope of the side readings (behaviours/parallel.py)."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ NORTH_DEG = 90.0
 TREE = """\
 trees:
   Main:
-    DriveUntil: {{sensor: front, below_cm: 12, speed_cm_s: 15, keep_parallel: {keep}}}
+    {node}: {{sensor: front, below_cm: 12, speed_cm_s: 15}}
 """
 
 
@@ -77,7 +77,8 @@ def drive(
 ) -> list[dict[str, Any]]:
     """The ticks of the drive to the north wall."""
     tree = tmp_path / "drive.yaml"
-    tree.write_text(TREE.format(keep=str(keep).lower()), encoding="utf-8")
+    node = "DriveParallelUntil" if keep else "DriveUntil"
+    tree.write_text(TREE.format(node=node), encoding="utf-8")
     trace = tmp_path / "trace.jsonl"
     maze = corridor(tmp_path, heading_deg, opening)
     settings = RunSettings(tree=str(tree), maze=str(maze), robot=ROBOT, seed=3, trace=str(trace))
@@ -93,7 +94,8 @@ def test_a_drive_kept_parallel_meets_the_wall_ahead_square(
     tmp_path: Path, heading_deg: float, opening: int | None
 ) -> None:
     """Started 4 degrees off (either way), with or without an opening on the way, the drive
-    ends within 2 degrees of north; without keep_parallel it ends as far off as it began."""
+    ends within 2 degrees of north; the paper's DriveUntil ends as far off as it
+    began."""
     kept = drive(tmp_path, True, heading_deg, opening)[-1]
     assert kept["pose"][1] > 15 + 30 * (ROWS - 2)  # it drove to the far wall
     assert kept["pose"][2] == pytest.approx(NORTH_DEG, abs=2.0)

@@ -200,7 +200,7 @@ def test_unknown_port_with_did_you_mean(tmp_path: Path) -> None:
     problem = only(path)
     assert problem.startswith(at(path, 3, 32, "Main/DriveUntil")), problem
     assert "unknown port of DriveUntil 'sped_cm_s'" in problem
-    assert "below_cm, keep_parallel, left, median_s, right, sensor, speed_cm_s, timeout_s" in problem
+    assert "below_cm, median_s, sensor, speed_cm_s, timeout_s" in problem
     assert problem.endswith("did you mean 'speed_cm_s'?")
 
 

@@ -34,7 +34,7 @@ trees:
 
   FilteredApproach:                      # forward to 10 cm (the front's median), stop, back off 5 cm
     Sequence:
-      - DriveUntil: {sensor: front, below_cm: $stop_cm, speed_cm_s: $speed_cm_s, median_s: $median_s, keep_parallel: true}
+      - DriveParallelUntil: {sensor: front, below_cm: $stop_cm, speed_cm_s: $speed_cm_s, median_s: $median_s}
       - Stop
       - DriveDistance: {distance_cm: -$backoff_cm, speed_cm_s: $speed_cm_s}
 
