@@ -90,8 +90,10 @@ class Parallel:
 
 
 class DriveParallelUntil(DriveUntil):
-    """`DriveUntil`, steered parallel to the side walls it passes (not in the paper): the
-    robust hill climber's legs, so each wall is met square."""
+    """Drive until a sensor reads below a distance, parallel to the side walls (not in the paper).
+
+    The paper's `DriveUntil`, steered by the slope of the side readings: the robust hill
+    climber's legs, so that each wall is met square."""
 
     ports = (
         *(port for port in DriveUntil.ports if port.name != "timeout_s"),
