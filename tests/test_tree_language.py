@@ -905,7 +905,7 @@ def test_every_mistake_of_a_file_is_reported_with_where_and_did_you_mean(write, 
     assert err == [
         f"mazebot: error: {bad}:4:9: Main/Sequence[0]: unknown node type 'DriveUntill' "
         "(expected one of: AtGoal, AtTarget, Downhill, DownhillCells, DriveCells, DriveDistance, "
-        "DriveUntil, Fallback, Flood, ForceFailure, ForceSuccess, Inverter, ...); "
+        "DriveParallelUntil, DriveUntil, Fallback, Flood, ForceFailure, ForceSuccess, ...); "
         "did you mean 'DriveUntil'?",
         f"mazebot: error: {bad}:5:16: Main/Sequence[1]/Turn: unknown port of Turn 'angle' "
         "(expected one of: angle_deg, speed_deg_s, timeout_s); did you mean 'angle_deg'?",
