@@ -8,6 +8,7 @@ reported to the simulator as the paper's failure cause.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Mapping, Sequence
 
@@ -73,7 +74,9 @@ class MedianGreater(Action):
 
     def initialise(self) -> None:
         super().initialise()
-        self.windows = {s: Window(self.for_s + 1.0) for s in (self.sensor, self.other)}
+        # every reading since it started: a window of for_s and a little more would drop
+        # the first readings when a tick is longer than half a second (--tick-s goes to 1)
+        self.windows = {s: Window(math.inf) for s in (self.sensor, self.other)}
 
     def step(self) -> Status:
         ctx, a, b, margin = self.ctx, self.sensor, self.other, self.margin_cm

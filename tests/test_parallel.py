@@ -4,14 +4,17 @@ ahead square, by the slope of the side readings (behaviours/parallel.py)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from mazebot.behaviours.parallel import LEAST_CM, heading_of
+from mazebot.behaviours.parallel import LEAST_CM, Parallel, heading_of
 
+from mazebot.context import RunContext
+from mazebot.kinematics import Kinematics
 from mazebot.session import run
 from mazebot.settings import RunSettings
 from mazebot.trace import read_trace
@@ -96,9 +99,117 @@ def test_a_drive_kept_parallel_meets_the_wall_ahead_square(
     """Started 4 degrees off (either way), with or without an opening on the way, the drive
     ends within 2 degrees of north; the paper's DriveUntil ends as far off as it
     began."""
-    kept = drive(tmp_path, True, heading_deg, opening)[-1]
-    assert kept["pose"][1] > 15 + 30 * (ROWS - 2)  # it drove to the far wall
-    assert kept["pose"][2] == pytest.approx(NORTH_DEG, abs=2.0)
+    kept = drive(tmp_path, True, heading_deg, opening)
+    assert kept[-1]["pose"][1] > 15 + 30 * (ROWS - 2)  # it drove to the far wall
+    assert kept[-1]["pose"][2] == pytest.approx(NORTH_DEG, abs=2.0)
     plain = drive(tmp_path, False, heading_deg, opening)
-    before_stop = plain[len(plain) * 9 // 10]  # the wall it drifted to turns it as it stops
-    assert before_stop["pose"][2] == pytest.approx(heading_deg, abs=1.0)
+    # the wall ahead, or the side wall it drifted to, turns it as it stops: compare the two
+    # drives before that, nine tenths of the way
+    assert kept[len(kept) * 9 // 10]["pose"][2] == pytest.approx(NORTH_DEG, abs=1.0)
+    assert plain[len(plain) * 9 // 10]["pose"][2] == pytest.approx(heading_deg, abs=1.0)
+
+
+# -- Parallel on its own: wheels and readings given tick by tick
+
+
+class Road:
+    """What Parallel reads of a run's context: the wheels' tachos, the side readings."""
+
+    kinematics = Kinematics(360.0 / math.pi, 12.0)  # a wheel degree rolls 1 cm
+
+    def __init__(self) -> None:
+        self.wheels = (0.0, 0.0)
+        self.readings: dict[str, float] = {}
+
+    def odometry(self) -> tuple[float, float]:
+        return self.wheels
+
+    def distance(self, sensor: str) -> float:
+        return self.readings[sensor]
+
+
+def steer(
+    readings: Sequence[dict[str, float]], heading_deg: float = 0.0
+) -> tuple[Parallel, list[float]]:
+    """Parallel over a straight drive of 1 cm a tick, the wheels `heading_deg` off the
+    heading they began on, each tick's side readings (255: nothing in range) given; the
+    turn rate of each tick."""
+    road = Road()
+    parallel = Parallel(cast(RunContext, road), "left", "right")
+    spin = road.kinematics.spin_wheel_deg(heading_deg)
+    turns = []
+    for k, reading in enumerate(readings):
+        forward = road.kinematics.wheel_deg(float(k))
+        road.wheels = (forward - spin, forward + spin)
+        road.readings = {"left": 255.0, "right": 255.0, **reading}
+        turns.append(parallel.turn_deg_s())
+    return parallel, turns
+
+
+def wall(side: str, angle_deg: float, ticks: int = 40) -> list[dict[str, float]]:
+    """A wall 15 cm away on `side`, the robot heading `angle_deg` left of it (nearer a
+    left wall, farther from a right one, tan(angle) cm each cm)."""
+    sign = -1.0 if side == "left" else 1.0
+    slope = math.tan(math.radians(angle_deg))
+    return [{side: 15.0 + sign * k * slope} for k in range(ticks)]
+
+
+@given(heading=st.floats(-20, 20))
+def test_without_a_wall_in_reach_it_holds_the_heading_the_drive_began_on(heading: float) -> None:
+    """3 deg/s for each degree off, at most 30 deg/s, from the first tick on."""
+    _, turns = steer([{}] * 30, heading)
+    assert turns == [pytest.approx(max(-30.0, min(30.0, -3.0 * heading)), abs=1e-9)] * 30
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+@given(angle=st.floats(0.5, 8.0) | st.floats(-8.0, -0.5), heading=st.floats(-3, 3))
+def test_a_wall_at_an_angle_on_either_side_gives_the_heading_along_it(
+    side: str, angle: float, heading: float
+) -> None:
+    """Over the last 20 ticks of medians of 5 readings, the wall's line is the wheels'
+    heading less the angle, and the drive turns toward it."""
+    parallel, turns = steer(wall(side, angle), heading)
+    assert len(parallel.tracks[side]) == 20
+    assert heading_of(parallel.tracks[side]) == pytest.approx(heading - angle, abs=1e-9)
+    assert heading_of(parallel.tracks["left" if side == "right" else "right"]) is None
+    # a tenth of each estimate kept: most of the way there (the first medians, of 3 and 4
+    # readings, lag the wall less, so the first estimates are a little off)
+    along = parallel.parallel_deg
+    assert along == pytest.approx(
+        heading - angle, abs=0.1 * abs(heading - angle) + abs(angle) / 100
+    )
+    assert turns[-1] == pytest.approx(-3.0 * (heading - along))
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_the_heading_is_known_once_a_wall_has_been_followed_10_cm(side: str) -> None:
+    """The first median is of the first three readings (tick 2); 10 cm on, tick 12."""
+    _, turns = steer(wall(side, 5.0, ticks=14))
+    assert turns[:12] == [0.0] * 12
+    assert turns[12] < 0 and turns[13] < turns[12]
+
+
+def levels(side: str, *stretches: tuple[float, int]) -> list[dict[str, float]]:
+    """A straight wall on `side`, read at each distance for so many ticks."""
+    return [{side: cm} for cm, ticks in stretches for _ in range(ticks)]
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_another_wall_starts_the_track_again(side: str) -> None:
+    """A wall read 12 cm away, then one 18 cm or 13.6 cm away: two straight walls, no
+    turn; one 13.5 cm away is the same wall, 1.5 cm out, so the drive turns."""
+    for later in (18.0, 13.6):
+        _, turns = steer(levels(side, (12.0, 20), (later, 30)))
+        assert turns == [pytest.approx(0.0, abs=1e-9)] * 50
+    _, turns = steer(levels(side, (12.0, 20), (13.5, 30)))
+    assert abs(turns[-1]) > 0.1
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_a_wall_read_at_25_cm_is_out_of_reach_and_the_track_starts_again_after_it(
+    side: str,
+) -> None:
+    """24 cm, then exactly 25 cm (NEAR_CM: not followed), then 24.5 cm: no track across
+    the gap (24 to 24.5 would be the same wall, and 25 too)."""
+    _, turns = steer(levels(side, (24.0, 15), (25.0, 6), (24.5, 30)))
+    assert turns == [pytest.approx(0.0, abs=1e-9)] * 51
