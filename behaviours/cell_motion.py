@@ -181,6 +181,7 @@ class TurnTo(TurnInPlace):
         ),
         In("speed_deg_s", float, 90.0, "deg/s", "cruising turn rate", low=1),
         Entry("pose", CellPose, "the pose, turned when the turn ends"),
+        Entry("map", CellMap, "the map: a checked turn to a side it knows open reads open"),
         In(
             "check",
             bool,
@@ -195,6 +196,7 @@ class TurnTo(TurnInPlace):
     hand: str
     speed_deg_s: float
     pose: CellPose
+    map: CellMap
     check: bool
     front: str
     left: str
@@ -210,7 +212,11 @@ class TurnTo(TurnInPlace):
             sensors = {"front": self.front, "left": self.left, "right": self.right}
             turn = (self.target, self.cruise, 90.0 * self.quarters)
             settings = CheckSettings.of(self)
-            self.checked = CheckedTurn(self.name, self.ctx, sensors, turn, settings, undo=True)
+            ahead = (self.pose.heading + self.quarters) % 4
+            known_open = self.map.wall(self.pose.cell, ahead) is False
+            self.checked = CheckedTurn(
+                self.name, self.ctx, sensors, turn, settings, undo=True, open_ahead=known_open
+            )
 
     def step(self) -> Status:
         if self.checked is not None:

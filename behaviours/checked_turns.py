@@ -50,6 +50,18 @@ LAG_S = 0.08
 that much of the sweep."""
 CHECKS = 3
 """Checks a turn may take: a completion is a new turn, and may fall short again."""
+FIT_DEG = 5.0
+"""How near a square found the other sensors' readings are taken to check it."""
+ROUGH = 0.5
+"""A square a sweep finds counts only where the other sensors read roughly as predicted,
+within this share of the predicted distance (an opening: no nearer than 1 - `ROUGH` of
+its least); in a dead end every wall is at the same distance, so one sensor's valley can
+be the wrong wall."""
+SPLIT_SETTLES = 3
+"""A check whose readings are split measures on, up to this many times `settle_s`."""
+SETTLED = 0.8
+"""The share of a sensor's readings that must agree for a check to decide on them before
+`SPLIT_SETTLES`: misreads come in runs of three or four often enough over a maze."""
 
 CHECK_PORTS: tuple[Port, ...] = (
     In("tolerance_cm", float, 2.0, "cm", "a wall this close to where predicted: turned", low=0),
@@ -75,6 +87,13 @@ class Expect:
         if self.open:
             return reading < self.cm
         return abs(reading - self.cm) > tolerance_cm
+
+    def roughly(self, reading: float) -> bool:
+        """Whether a reading taken while sweeping, some degrees off square, agrees with the
+        prediction: an opening reads far, a wall within `ROUGH` of its distance (or 5 cm)."""
+        if self.open:
+            return reading >= self.cm * (1 - ROUGH)
+        return abs(reading - self.cm) <= max(5.0, self.cm * ROUGH)
 
 
 def _look(ctx: RunContext, sensor: str, role: str) -> tuple[float, float, float]:
@@ -204,6 +223,12 @@ class Sweep:
             return (near[0] + near[-1]) / 2
         return None
 
+    def reject(self) -> None:
+        """Forget the square just found (another wall's): look on for the next one."""
+        self.found, self.near = None, []
+        self.peak = self.valley[-1][1] if self.valley else -math.inf
+        self.valley = []
+
     def last_stretch(self) -> float | None:
         """At the end of a sweep: the middle of the stretch it ended in, if long enough."""
         return self.found if self.found is not None else self.middle_of(self.near)
@@ -254,12 +279,16 @@ class CheckedTurn:
         turn: tuple[float, float, float],
         settings: CheckSettings,
         undo: bool = False,
+        open_ahead: bool = False,
     ) -> None:
         """`turn`: the wheels' target (deg, CCW positive), the cruising rate, and the
         nominal angle the walls move by (a multiple of 90 to be checked). `undo`: a turn
         short with no wall to square to after it is turned back to the wall it began
-        square to, and turned again (for a robot that turns in the middle of a cell)."""
+        square to, and turned again (for a robot that turns in the middle of a cell).
+        `open_ahead`: the way the turn faces is known open (a map), so the front should
+        read open after it where no sensor looked before (a back turn)."""
         self.name, self.ctx, self.sensors, self.settings = name, ctx, dict(sensors), settings
+        self.open_ahead = open_ahead
         self.target, self.cruise, self.nominal = turn
         self.start_deg = ctx.odometry()
         self.expects: list[Expect] = []  # the walls read before the turn, nearest first
@@ -297,11 +326,24 @@ class CheckedTurn:
         }[self.phase]()
 
     def _measured(self) -> bool:
-        """Read every sensor standing still; True once they have been read for `settle_s`."""
+        """Read every sensor standing still; True once they have been read for `settle_s`
+        and `SETTLED` of each sensor's readings are near their median (misreads in a row can
+        make the median; then it reads on, up to `SPLIT_SETTLES` times as long)."""
         now = self.ctx.now()
         for sensor, window in self.windows.items():
             window.add(now, self.ctx.distance(sensor))
-        return now - self.phase_s >= self.settings.settle_s
+        waited = now - self.phase_s
+        if waited < self.settings.settle_s:
+            return False
+        return waited >= SPLIT_SETTLES * self.settings.settle_s or all(
+            self._agree(w.values()) for w in self.windows.values()
+        )
+
+    def _agree(self, values: Sequence[float]) -> bool:
+        """Whether `SETTLED` of the readings are within the check's band of their median."""
+        middle = median(values)
+        band = self.settings.tolerance_cm + middle * PLATEAU
+        return sum(abs(v - middle) <= band for v in values) >= SETTLED * len(values)
 
     def _before(self) -> Status:
         if not self._measured():
@@ -309,6 +351,10 @@ class CheckedTurn:
         before = {s: median(w.values()) for s, w in self.windows.items()}
         within, undo_ok = self.settings.wall_within_cm, self.undo
         self.expects = expectations(self.ctx, self.sensors, self.nominal, before, within)
+        front = self.sensors["front"]
+        if self.open_ahead and all(e.sensor != front for e in self.expects):
+            lateral = _look(self.ctx, front, "front")[2]
+            self.expects.append(Expect(front, within * OPEN_SHARE, lateral, open=True))
         self.walls_before = expectations(self.ctx, self.sensors, 0.0, before, within)
         self.walls_before = [e for e in self.walls_before if not e.open and undo_ok]
         self._enter("turn")
@@ -341,9 +387,15 @@ class CheckedTurn:
         now, tolerance = self.ctx.now(), self.settings.tolerance_cm
         sensors = tuple(dict.fromkeys(e.sensor for e in self.expects))
         prior = {s: self.windows[s].prior(now) for s in sensors}
-        if now - self.phase_s < self.settings.settle_s or not all(map(enough, prior.values())):
+        reading = {s: self.ctx.distance(s) for s in sensors}
+        waited = now - self.phase_s
+        if (
+            waited < self.settings.settle_s
+            or not all(map(enough, prior.values()))
+            or (waited < SPLIT_SETTLES * self.settings.settle_s and self._split(prior, reading))
+        ):
             for sensor in sensors:
-                self.windows[sensor].add(now, self.ctx.distance(sensor))
+                self.windows[sensor].add(now, reading[sensor])
             return Status.RUNNING
 
         def wrong(r: Mapping[str, float]) -> list[Expect]:
@@ -368,13 +420,56 @@ class CheckedTurn:
         self._start_sweep()
         return Status.RUNNING
 
+    def _split(self, prior: Mapping[str, list[float]], reading: Mapping[str, float]) -> bool:
+        """Whether the readings are split: no prediction is wrong by `SETTLED` of its
+        sensor's readings (that alone makes the turn short), and some prediction is
+        neither right nor wrong by that share (misreads in a row, a run of three or four
+        is not rare over a maze). Then the check measures on rather than decide."""
+        split = False
+        for expect in self.expects:
+            values = [*prior[expect.sensor], reading[expect.sensor]]
+            wrong = sum(expect.wrong(v, self.settings.tolerance_cm) for v in values)
+            if wrong >= SETTLED * len(values):
+                return False
+            split = split or wrong > (1 - SETTLED) * len(values)
+        return split
+
     def _start_sweep(self) -> None:
         assert self.expect is not None
         band = self.settings.tolerance_cm + self.expect.cm * PLATEAU
         expect = self.expect
         self.sweep = Sweep(SWEEP_WINDOW_S, expect.cm, band, expect.lateral_cm, self.undoing)
+        self.looks = {e.sensor: Window(SWEEP_WINDOW_S) for e in self._others()}
+        self.looks_at = Window(SWEEP_WINDOW_S)
+        self.seen: list[tuple[Expect, float, float]] = []  # (prediction, heading, median)
         self.sweep_from = self.heading()
         self.sweeps += 1
+
+    def _others(self) -> list[Expect]:
+        """The predictions a square found by the sweep must also fit (none when undoing:
+        then the square is the one the turn began at)."""
+        if self.undoing:
+            return []
+        return [e for e in self.expects if self.expect is None or e.sensor != self.expect.sensor]
+
+    def _look_around(self, now: float, heading: float) -> None:
+        """Note the other sensors' medians along the sweep, each at the middle heading of
+        its window (as the sweep's own)."""
+        at = median([*self.looks_at.prior(now), heading])
+        self.looks_at.add(now, heading)
+        for expect in self._others():
+            look, reading = self.looks[expect.sensor], self.ctx.distance(expect.sensor)
+            self.seen.append((expect, at, median([*look.prior(now), reading])))
+            look.add(now, reading)
+
+    def _fits(self, square: float) -> bool:
+        """Whether the other sensors read roughly as predicted within `FIT_DEG` of a square
+        the sweep found (where they did not read there, it fits)."""
+        for expect in self._others():
+            near = [m for e, h, m in self.seen if e is expect and abs(h - square) <= FIT_DEG]
+            if near and not expect.roughly(median(near)):
+                return False
+        return True
 
     def _sweep(self) -> Status:
         """Turn on in the turn's direction until the sensor has passed square to the wall."""
@@ -384,7 +479,13 @@ class CheckedTurn:
         done = self.ctx.decide(
             self.name, (sensor,), lambda r: sweep.ends(sweep.median(now, r[sensor]))
         )
+        found = sweep.found
         sweep.add(now, heading, self.ctx.distance(sensor))
+        self._look_around(now, heading)
+        if sweep.found is not None and sweep.found != found:
+            if not self._fits(sweep.found):
+                sweep.reject()  # square to a wall, but not the predicted one: sweep on
+            done = sweep.found is not None  # a stretch ends the sweep as a valley does
         if not done and abs(heading - self.sweep_from) >= self.settings.sweep_deg:
             sweep.found = sweep.last_stretch()
             if (

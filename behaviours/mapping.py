@@ -27,6 +27,7 @@ from mazebot.cell_map import (
 from mazebot.context import RunContext
 from mazebot.node import Leaf
 from mazebot.ports import Entry, In
+from mazebot.robot import NOTHING_IN_RANGE_CM
 
 SENSOR_PORTS = (
     In("front", str, "front", doc="sensor looking ahead", sensor=True),
@@ -168,7 +169,18 @@ class SenseWalls(Action):
 
 
 def _verdict(readings: list[float], threshold: float) -> bool | None:
-    """Wall (True) or opening (False) if enough readings agree, else None."""
+    """Wall (True) or opening (False) if enough readings agree, else None. Readings of
+    nothing in range (255) must agree with the others too: a misread is 255 half the time,
+    so a few in a row outvote one wall, though they say less than a distance does."""
+    verdict = _agreed(readings, threshold)
+    ranged = [r for r in readings if r < NOTHING_IN_RANGE_CM]
+    if verdict is None or not ranged or _agreed(ranged, threshold) == verdict:
+        return verdict
+    return None
+
+
+def _agreed(readings: list[float], threshold: float) -> bool | None:
+    """Wall (True) or opening (False) if `AGREE` of the readings say so, else None."""
     walls = sum(r < threshold for r in readings)
     if walls >= AGREE * len(readings):
         return True

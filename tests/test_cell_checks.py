@@ -1,0 +1,246 @@
+"""Checked turns and sensed walls in a cell, robust to what a 16 x 16 run meets.
+
+Over a contest maze a run takes tens of thousands of readings, so misreads three or four
+in a row, a turn slipped in a dead end (where every wall is at the same distance) and a
+back turn that no sensor saw the far side of all happen. Each test scripts one of them on
+the mock robot (segments of readings, each held while the robot turns so many degrees)."""
+
+from __future__ import annotations
+
+import pytest
+from mazebot.backends.mock import MockRobot
+from mazebot.behaviours.checked_turns import Expect
+
+from mazebot.kinematics import Kinematics
+from mazebot.profile import RobotProfile
+
+
+def heading(robot: MockRobot, profile: RobotProfile) -> float:
+    return Kinematics.of(profile).heading_change_deg(*robot.wheel_positions())
+
+
+def sweeps(robot: MockRobot, clockwise: bool = True) -> int:
+    """Completion sweeps: turns on in the turn's direction after the first stop."""
+    turning = [(c.left_deg_s > c.right_deg_s) == clockwise for c in robot.commands]
+    moving = [c.left_deg_s != c.right_deg_s for c in robot.commands]
+    on = [t and m for t, m in zip(turning, moving, strict=True)]
+    starts = [i for i, now in enumerate(on) if now and (i == 0 or not on[i - 1])]
+    return len(starts) - 1
+
+
+def scenario(*segments: str) -> str:
+    """Segments `READINGS / DEGREES` (the readings held while the robot turns that many
+    degrees; the last held for good)."""
+    parts = []
+    for segment in segments:
+        readings, _, degrees = segment.partition(" / ")
+        ends = f"\n    ends_after_turn_deg: {degrees}" if degrees else ""
+        parts.append(f"  - sensors: {{{readings}}}{ends}\n")
+    return "segments:\n" + "".join(parts)
+
+
+CELL = """
+trees:
+  Main:
+    Sequence:
+      - StartMap: {{size: 5x5, cell_cm: 30, start: "2,2", heading: north, goal: exit}}
+{nodes}
+"""
+
+
+def cell_tree(*nodes: str) -> str:
+    return CELL.format(nodes="".join(f"      - {node}\n" for node in nodes))
+
+
+RIGHT_TURN = "TurnTo: {to: right, check: true}"
+BEFORE = "front: 15, left: 9, right: 200 / 89.5"
+"""Before a right turn in a corner: the wall ahead at 15 cm, the left one at 9."""
+VALLEY = (
+    "front: 200, left: {after_s: [[0, 17], [0.3, 15], [0.6, 15.1], [0.9, 15], [1.2, 18]]},"
+    " right: 200 / 75"
+)
+"""Turning on, the wall that was ahead comes square on the left (15 cm) and falls away."""
+SQUARE = "front: 200, left: {after_s: [[0, 18], [0.6, 15]]}, right: 200"
+
+
+# -- SenseWalls: a 255 must agree with the distances read
+
+
+@pytest.mark.parametrize(
+    ("right", "wall"),
+    [
+        ("{after_s: [[0, 255], [0.2, 9.5], [0.3, 255], [0.5, 9.5]]}", True),  # 4 of 5 misread
+        ("{after_s: [[0, 200], [0.2, 9.5], [0.3, 200], [0.5, 9.5]]}", False),  # a wall far off
+        ("255", False),  # nothing in range: an opening down a long road
+    ],
+)
+def test_sense_walls_does_not_take_misreads_of_nothing_over_a_wall_it_read(
+    make_tree, make_mock, run_tree, right, wall
+) -> None:
+    # 255 is what a misread reads half the time: four of them in five readings outvote
+    # the one distance, so SenseWalls reads on until the two kinds agree.
+    robot = make_mock(scenario(f"front: 200, left: 9.5, right: {right}"))
+    tree = cell_tree("SenseWalls", "WallAt: {side: right}")
+    outcome = run_tree(make_tree(tree), robot)
+    assert (outcome.outcome == "escaped") is wall, outcome.reason
+
+
+# -- a check decides on readings that agree
+
+
+def test_a_short_turn_whose_first_readings_misread_open_is_completed(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Short in a corner: the front still reads the wall that was ahead (16 cm) where it
+    # should look down the open side, but most of its first half second after the turn
+    # misreads far, so their median says open. Readings that split are no verdict: it
+    # measures on, and the wall the front reads makes the turn short.
+    front = "{after_s: [[0, 16], [0.1, 200], [0.4, 16]]}"
+    robot = make_mock(
+        scenario(BEFORE, f"front: {front}, left: 14, right: 200 / 20", VALLEY, SQUARE)
+    )
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 1
+    assert -heading(robot, paper_robot) > 110.0
+
+
+def test_a_sensor_that_shows_a_turn_short_does_not_wait_for_a_split_one(
+    make_tree, make_mock, run_tree
+) -> None:
+    # The front reads the wall that was ahead, so the turn is short whatever the left's
+    # misreads say: the completion starts as soon as without them.
+    times = []
+    for left in ("14", "{after_s: [[0, 14], [0.1, 255], [0.4, 14]]}"):
+        after = f"front: 16, left: {left}, right: 200 / 20"
+        robot = make_mock(scenario(BEFORE, after, VALLEY, SQUARE))
+        outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+        assert sweeps(robot) == 1
+        times.append(outcome.time_s)
+    assert times[1] == pytest.approx(times[0])
+
+
+def test_three_misreads_in_a_row_after_a_full_turn_make_no_completion(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    left = "{after_s: [[0, 15], [0.1, 255], [0.4, 15]]}"  # 0.3 s of 255 in the first 0.5
+    robot = make_mock(scenario(BEFORE, f"front: 200, left: {left}, right: 200"))
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
+
+
+def test_misreads_in_a_row_before_the_turn_do_not_make_its_prediction(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Most of the first half second before the turn the front misreads 255: its median
+    # would say the way ahead is open, and the left, which looks there after the turn,
+    # should read open. It measures on until the readings agree.
+    front = "{after_s: [[0, 15], [0.1, 255], [0.4, 15]]}"
+    before = f"front: {front}, left: 9, right: 200 / 89.5"
+    robot = make_mock(scenario(before, "front: 200, left: 14, right: 200"))
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
+
+
+# -- a sweep in a dead end: the square must fit every sensor
+
+
+def r_valley(left: str, degrees: str = "75") -> str:
+    """Turning on, the right sensor's readings fall to 9 cm (square to a wall) and rise."""
+    right = "{after_s: [[0, 11], [0.3, 9], [0.6, 9.1], [0.9, 9], [1.2, 11]]}"
+    return f"front: 200, left: {left}, right: {right} / {degrees}"
+
+
+def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # A back turn in a dead end slipped: both side sensors read the corners (12 cm) where
+    # each should read the other's wall (9 and 9.5). Sweeping on, the right sensor comes
+    # square to the dead end's far wall first (9 cm): but there the left reads open where
+    # its wall should be. The sweep goes on to the wall that fits both.
+    robot = make_mock(
+        scenario(
+            "front: 10, left: 9, right: 9.5 / 179.5",
+            "front: 14, left: 12, right: 12 / 30",
+            r_valley("200"),  # the far wall: the left looks down the open way
+            r_valley("9.5"),  # the right square to the wall the left one read
+            "front: 200, left: 9.5, right: 9",
+        )
+    )
+    outcome = run_tree(
+        make_tree(cell_tree("TurnTo: {to: back, check: true, sweep_deg: 180}")), robot
+    )
+    assert outcome.turns == 1
+    assert sweeps(robot) == 1
+    assert -heading(robot, paper_robot) > 180.0 + 30.0 + 75.0
+
+
+def test_a_square_fits_when_the_other_sensors_read_roughly_as_predicted() -> None:
+    wall, opening = Expect("left", 9.5), Expect("front", 30.0, open=True)
+    assert wall.roughly(12.0) and wall.roughly(4.5) and not wall.roughly(16.0)
+    assert Expect("left", 40.0).roughly(58.0) and not Expect("left", 40.0).roughly(16.0)
+    assert opening.roughly(200.0) and opening.roughly(15.0) and not opening.roughly(14.0)
+
+
+# -- a back turn into a road the map knows open
+
+
+SENSE_AND_BACK = (
+    "SenseWalls",  # facing north: the way north is open
+    "TurnTo: {to: back}",  # facing south
+    "TurnTo: {to: back, check: true, sweep_deg: 180}",  # to face north again: open ahead
+)
+
+
+@pytest.mark.parametrize(("check", "completions"), [("true", 1), ("false", 0)])
+def test_a_back_turn_toward_a_known_opening_is_checked_by_the_front(
+    make_tree, make_mock, run_tree, paper_robot, check, completions
+) -> None:
+    # The back turn slipped at 45 degrees in a dead end: each side sensor reads a corner
+    # within the tolerance of the wall it should read; only the front, which no sensor
+    # looked along before the turn, shows it: the map says the way is open, and the front
+    # reads a corner. (An unchecked back turn is the wheels' 180 degrees.)
+    left = "{after_s: [[0, 11], [0.3, 9.5], [0.6, 9.6], [0.9, 9.5], [1.2, 11]]}"
+    robot = make_mock(
+        scenario(
+            "front: 200, left: 9, right: 9.5 / 179.5",
+            "front: 10, left: 9.5, right: 9 / 179.5",
+            "front: 14, left: 10.8, right: 11.2 / 30",
+            f"front: 200, left: {left}, right: 9.5 / 75",
+            "front: 200, left: 9.5, right: 9.5",
+        )
+    )
+    nodes = [*SENSE_AND_BACK]
+    nodes[2] = nodes[2].replace("check: true", f"check: {check}")
+    outcome = run_tree(make_tree(cell_tree(*nodes)), robot)
+    assert outcome.turns == 2
+    assert sweeps(robot) == 1 + completions  # the second back turn is a start too
+
+
+# -- a stretch at the predicted wall ends the sweep
+
+
+def test_a_sweep_ends_at_the_stretch_of_the_predicted_wall(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Before the right turn the wall ahead is a cell away (40 cm): after it the left
+    # should read it at 39. Short, the left reads the near corner; turning on it reads
+    # 39 for 40 degrees (a flat wall, no valley) and then nothing. The sweep ends there
+    # and turns back to the middle of the stretch, not on to its limit first.
+    robot = make_mock(
+        scenario(
+            "front: 40, left: 9, right: 200 / 89.5",
+            "front: 200, left: 12, right: 200 / 20",
+            "front: 200, left: 39, right: 200 / 40",
+            "front: 200, left: 200, right: 200 / 15",
+            "front: 200, left: 39, right: 200",
+        )
+    )
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert 110.0 < -heading(robot, paper_robot) < 145.0
+    assert outcome.time_s < 6.0
