@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
-from mazebot.behaviours.filtering import MedianGreater
+from mazebot.behaviours.filtering import MedianGreater, Window
 from py_trees.common import Status
 
 from mazebot.blackboard import RunBlackboard
@@ -129,3 +129,13 @@ def test_a_misread_that_changes_the_decision_is_reported_naming_the_node() -> No
     node.tick_once()
     assert node.status == Status.FAILURE
     assert bench.misleads == [("left", 5.0, 50.0, "compare")]
+
+
+def test_a_window_holds_the_readings_younger_than_its_seconds() -> None:
+    """DriveUntil's median_s: a reading exactly that old is out of the median."""
+    window = Window(0.25)
+    window.add(0.0, 1.0)
+    window.add(0.125, 2.0)
+    assert window.prior(0.125) == [1.0, 2.0]
+    assert window.prior(0.25) == [2.0]
+    assert window.values() == [2.0]
