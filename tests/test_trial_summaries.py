@@ -323,3 +323,15 @@ def test_a_csv_that_cannot_be_written_is_an_error_naming_it(tmp_path: Path) -> N
     assert str(raised.value) == f"{path}: cannot write the CSV: No such file or directory"
     write_csv(str(tmp_path / "ok.csv"), [row()])
     assert (tmp_path / "ok.csv").read_text(encoding="utf-8") == to_csv([row()])
+
+
+def test_the_csv_is_utf_8_whatever_the_locale(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A cause's detail has degree signs; an ASCII locale (a text file's encoding when none
+    is named) must not change the file or fail to write it."""
+    monkeypatch.setattr(io, "text_encoding", lambda encoding, stacklevel=2: encoding or "ascii")
+    rows = [replace(row("collision"), cause=SLIP, cause_detail="turned 23° of 90°")]
+    path = tmp_path / "trials.csv"
+    write_csv(str(path), rows)
+    assert path.read_bytes().decode("utf-8") == to_csv(rows)
