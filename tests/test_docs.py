@@ -504,6 +504,21 @@ QUOTES = [
         ),
         runs=("mazebot nodes --json",),
     ),
+    Quote(
+        "README.md",
+        "mazebot trials trees/hill_climb_robust.yaml -n 200 --preset paper --seed 1 --jobs 2",
+        r"it escapes (\d+) of (\d+) runs, where the paper's tree escapes (\d+) of the same (\d+)",
+        lambda robust, paper: (
+            str(robust.json["summary"][0]["successes"]),
+            str(robust.json["summary"][0]["n"]),
+            str(paper.json["summary"][0]["successes"]),
+            str(paper.json["summary"][0]["n"]),
+        ),
+        runs=(
+            "mazebot trials trees/hill_climb_robust.yaml -n 200 --preset paper --seed 1 --jobs 2 --json",
+            "mazebot trials trees/hill_climb.yaml -n 200 --preset paper --seed 1 --jobs 2 --json",
+        ),
+    ),
     # docs/simulator.md
     Quote(
         "docs/simulator.md",
