@@ -335,3 +335,9 @@ def test_the_csv_is_utf_8_whatever_the_locale(
     path = tmp_path / "trials.csv"
     write_csv(str(path), rows)
     assert path.read_bytes().decode("utf-8") == to_csv(rows)
+
+
+def test_a_summary_given_without_its_rows_has_a_heading_without_seeds() -> None:
+    (summary,) = summarise([row(maze="m")])
+    text = format_table([], [summary])
+    assert text.startswith("### m\n\n| Trial | Result | Time | Remarks |\n")
