@@ -38,6 +38,11 @@ RISE_CM = 1.0
 PLATEAU = 0.03
 """Readings within this share of the nearest reading of a sweep are square to the wall."""
 
+JUMP_CM, JUMP_SHARE, JUMP_TICKS = 5.0, 0.3, 5
+"""A sweep's median that jumps more than `JUMP_CM` and `JUMP_SHARE` from the last one taken
+is misreads (two in a row make up to four medians of five ticks) until it holds for
+`JUMP_TICKS` ticks (then it is a wall's edge): it neither ends a valley nor a stretch."""
+
 STRETCH_DEG = 20.0
 """A sweep whose readings pass through the band about the predicted wall for this many
 degrees has passed square to it, valley or not."""
@@ -69,6 +74,14 @@ CHECK_PORTS: tuple[Port, ...] = (
     In("settle_s", float, 0.5, "s", "how long to measure before and after the turn", low=0),
     In("sweep_speed_deg_s", float, 60.0, "deg/s", "turn rate when completing a turn", low=1),
     In("sweep_deg", float, 120.0, "deg", "the farthest a completion sweeps", low=0),
+    In(
+        "agree_share",
+        float,
+        0.8,
+        doc="the share of each sensor's readings before the turn that must agree, else it"
+        " reads on (up to three times settle_s)",
+        low=0.5,
+    ),
 )
 """The ports of the check, shared by every node that checks its turns."""
 
@@ -167,6 +180,8 @@ class Sweep:
         self.valley: list[tuple[float, float]] = []  # (heading, median) since the fall began
         self.near: list[float] = []  # headings of the medians in the band, since they entered it
         self.found: float | None = None  # the heading square to the wall, once known
+        self.last: float | None = None  # the last median taken
+        self.jumps = 0  # medians in a row that jumped from it
 
     def median(self, now: float, reading: float) -> float | None:
         """This tick's median with the earlier readings (None: too few yet)."""
@@ -176,10 +191,17 @@ class Sweep:
     def ends(self, reading: float | None) -> bool:
         """Whether this median ends a valley at the predicted wall: past square to it (the
         readings rise again, or another wall comes nearer)."""
-        if reading is None or not self.valley:
+        if reading is None or not self.valley or self._suspect(reading):
             return False
         low = min(m for _, m in self.valley)
         return abs(low - self.expected) <= self.band and self._left(low, reading)
+
+    def _suspect(self, middle: float) -> bool:
+        """Whether a median that jumped from the last one taken is not believed yet."""
+        if self.last is None:
+            return False
+        jumped = abs(middle - self.last) > max(JUMP_CM, JUMP_SHARE * self.last)
+        return jumped and self.jumps + 1 < JUMP_TICKS
 
     def _left(self, low: float, reading: float) -> bool:
         """Whether a reading is out of the valley whose bottom is `low`."""
@@ -192,6 +214,10 @@ class Sweep:
         self.headings.add(now, heading)
         if middle is None:
             return
+        if self._suspect(middle):
+            self.jumps += 1
+            return
+        self.jumps, self.last = 0, middle
         at = median([*past, heading])  # the median belongs to the middle of its window
         stretch = self._stretch(at, middle)
         if self.ends(middle):
@@ -261,6 +287,7 @@ class CheckSettings:
     settle_s: float
     sweep_speed_deg_s: float
     sweep_deg: float
+    agree_share: float
 
     @classmethod
     def of(cls, node: object) -> CheckSettings:
@@ -327,8 +354,8 @@ class CheckedTurn:
 
     def _measured(self) -> bool:
         """Read every sensor standing still; True once they have been read for `settle_s`
-        and `SETTLED` of each sensor's readings are near their median (misreads in a row can
-        make the median; then it reads on, up to `SPLIT_SETTLES` times as long)."""
+        and `agree_share` of each sensor's readings are near their median (misreads in a
+        row can make the median; then it reads on, up to `SPLIT_SETTLES` times as long)."""
         now = self.ctx.now()
         for sensor, window in self.windows.items():
             window.add(now, self.ctx.distance(sensor))
@@ -340,10 +367,12 @@ class CheckedTurn:
         )
 
     def _agree(self, values: Sequence[float]) -> bool:
-        """Whether `SETTLED` of the readings are within the check's band of their median."""
+        """Whether `agree_share` of the readings are within the check's band of their
+        median (two thirds or more: the median is one of them, not a misread)."""
         middle = median(values)
         band = self.settings.tolerance_cm + middle * PLATEAU
-        return sum(abs(v - middle) <= band for v in values) >= SETTLED * len(values)
+        agreed = sum(abs(v - middle) <= band for v in values)
+        return agreed >= self.settings.agree_share * len(values)
 
     def _before(self) -> Status:
         if not self._measured():

@@ -7,9 +7,13 @@ the mock robot (segments of readings, each held while the robot turns so many de
 
 from __future__ import annotations
 
+import math
+
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from mazebot.backends.mock import MockRobot
-from mazebot.behaviours.checked_turns import Expect
+from mazebot.behaviours.checked_turns import SWEEP_WINDOW_S, Expect, Sweep
 
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile
@@ -146,6 +150,23 @@ def test_misreads_in_a_row_before_the_turn_do_not_make_its_prediction(
     assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
 
 
+@pytest.mark.parametrize(("share", "waits"), [(0.67, False), (0.8, True)])
+def test_misreads_before_the_turn_cost_time_only_beyond_the_share_that_must_agree(
+    make_tree, make_mock, run_tree, share, waits
+) -> None:
+    # Two thirds of the readings agreeing make a median that is one of them: the cell
+    # trees read on only when fewer do (agree_share: 0.67), not to the default's 0.8.
+    times = []
+    for front in ("15", "{after_s: [[0, 15], [0.1, 255], [0.25, 15]]}"):
+        before = f"front: {front}, left: 9, right: 200 / 89.5"
+        robot = make_mock(scenario(before, "front: 200, left: 14, right: 200"))
+        turn = RIGHT_TURN.replace("check: true", f"check: true, agree_share: {share}")
+        outcome = run_tree(make_tree(cell_tree(turn)), robot)
+        assert sweeps(robot) == 0
+        times.append(outcome.time_s)
+    assert (times[1] > times[0] + 0.1) is waits
+
+
 # -- a sweep in a dead end: the square must fit every sensor
 
 
@@ -244,3 +265,24 @@ def test_a_sweep_ends_at_the_stretch_of_the_predicted_wall(
     assert outcome.turns == 1
     assert 110.0 < -heading(robot, paper_robot) < 145.0
     assert outcome.time_s < 6.0
+
+
+# -- a sweep's valley is not ended by misreads in a row
+
+
+@given(st.floats(-40, 40), st.integers(-8, 6), st.sampled_from([255.0, 60.0, 120.0]))
+def test_two_misreads_in_a_row_in_a_valley_do_not_end_it(square, at, misread) -> None:
+    """A flat wall 9.5 cm off read every 6 degrees and held two ticks (60 deg/s, a tick of
+    0.05 s, 10 readings a second), as a sweep's readings are; two readings in a row misread
+    (four ticks, so up to four medians of five), from the `at`th reading past square.
+    Taken for the wall's readings they end the valley there (up to 37 degrees short); held
+    over, they cost a few."""
+    sweep = Sweep(SWEEP_WINDOW_S, 9.5, 2.0 + 9.5 * 0.03, 0.0)
+    for i in range(80):
+        k = i // 2  # the reading held this tick, taken 6 k degrees after the sweep began
+        off = max(0.0, abs(60 - 6 * k) - 10)
+        reading = misread if at <= k - 10 < at + 2 else 9.5 / math.cos(math.radians(off))
+        sweep.add(i * 0.05, square + 60 - 3 * i, reading)
+        if sweep.found is not None:
+            break
+    assert sweep.found == pytest.approx(square, abs=12.0)

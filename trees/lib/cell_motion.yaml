@@ -39,6 +39,7 @@ trees:
           speed_deg_s: $turn_speed_deg_s
           check: $check_turns
           sweep_deg: 180       # a back turn that slips is short by up to 135 degrees
+          agree_share: 0.67    # two thirds agreeing before the turn: a turn's few seconds count
       - DriveCells: {speed_cm_s: $cell_speed_cm_s}
 
   OpenAt:                        # the side `side` has no wall
