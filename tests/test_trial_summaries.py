@@ -341,3 +341,12 @@ def test_a_summary_given_without_its_rows_has_a_heading_without_seeds() -> None:
     (summary,) = summarise([row(maze="m")])
     text = format_table([], [summary])
     assert text.startswith("### m\n\n| Trial | Result | Time | Remarks |\n")
+
+
+def test_a_maze_whose_successes_all_reached_its_goal_says_so() -> None:
+    rows = [row("reached_goal"), row("reached_goal", trial=2, time_s=32.0), row("loop", trial=3)]
+    summary = format_table(rows, summarise(rows)).split("\n\n")[-1]
+    assert summary.splitlines()[:2] == [
+        "- reached the goal: 2 of 3 (67%; 95% Wilson interval 20.8% to 93.9%)",
+        "- time to the goal: 31.0 ± 1.4 s (min 30.0 s, max 32.0 s)",
+    ]
