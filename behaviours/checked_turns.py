@@ -493,10 +493,11 @@ class CheckedTurn:
 
     def _fits(self, square: float) -> bool:
         """Whether the other sensors read roughly as predicted within `FIT_DEG` of a square
-        the sweep found (where they did not read there, it fits)."""
+        the sweep found, in one median at least (misreads in a row can make a few; where
+        they did not read there, it fits)."""
         for expect in self._others():
             near = [m for e, h, m in self.seen if e is expect and abs(h - square) <= FIT_DEG]
-            if near and not expect.roughly(median(near)):
+            if near and not any(expect.roughly(m) for m in near):
                 return False
         return True
 

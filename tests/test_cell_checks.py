@@ -200,6 +200,21 @@ def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
     assert -heading(robot, paper_robot) > 180.0 + 30.0 + 75.0
 
 
+def test_a_square_fits_though_misreads_in_a_row_deny_it_for_a_while(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Short in a corner; sweeping on, the left comes square to the wall that was ahead,
+    # and the front, which should look down the open side, misreads 5 cm for 0.25 s there.
+    # One median of the front's near the square that reads open is enough: it fits.
+    front = "{after_s: [[0, 200], [0.55, 5], [0.8, 200]]}"
+    valley = VALLEY.replace("front: 200", f"front: {front}")
+    robot = make_mock(scenario(BEFORE, "front: 200, left: 40, right: 200 / 20", valley, SQUARE))
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 1
+    assert 110.0 < -heading(robot, paper_robot) < 160.0
+
+
 def test_a_square_fits_when_the_other_sensors_read_roughly_as_predicted() -> None:
     wall, opening = Expect("left", 9.5), Expect("front", 30.0, open=True)
     assert wall.roughly(12.0) and wall.roughly(4.5) and not wall.roughly(16.0)
