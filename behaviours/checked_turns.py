@@ -19,37 +19,18 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from mazebot.behaviours.action import Action, timeout_port
-from mazebot.behaviours.filtering import Window, enough, median_with
+from mazebot.behaviours.filtering import Window, enough
 from mazebot.behaviours.mapping import SENSOR_PORTS, median
 from mazebot.behaviours.motion import TOLERANCE, approach_speed
+from mazebot.behaviours.sweep import PLATEAU, SWEEP_WINDOW_S, Sweep
+from mazebot.behaviours.turn_predictions import OPEN_SHARE, Expect, expectations, look, middles
 from py_trees.common import Status
 
 from mazebot.context import RunContext
 from mazebot.ports import In, Port
 
-DEFAULT_HEADINGS = {"front": 0.0, "left": 90.0, "right": -90.0}
-"""Where the sensors of the cell ports look, for a robot without mounts in its context."""
-SWEEP_WINDOW_S = 0.25
-"""The readings of a sweep are medians of this long (a misread is two ticks of five)."""
 SWEEPS = 2
 """Sweeps a completion may take: the first may slip as the turn did."""
-RISE_CM = 1.0
-"""A valley ends when its readings have risen this much (or `PLATEAU`) above its bottom."""
-PLATEAU = 0.03
-"""Readings within this share of the nearest reading of a sweep are square to the wall."""
-
-JUMP_CM, JUMP_SHARE, JUMP_TICKS = 5.0, 0.3, 5
-"""A sweep's median that jumps more than `JUMP_CM` and `JUMP_SHARE` from the last one taken
-is misreads (two in a row make up to four medians of five ticks) until it holds for
-`JUMP_TICKS` ticks (then it is a wall's edge): it neither ends a valley nor a stretch."""
-
-STRETCH_DEG = 20.0
-"""A sweep whose readings pass through the band about the predicted wall for this many
-degrees has passed square to it, valley or not."""
-
-OPEN_SHARE = 0.5
-"""A sensor turned to look where no wall was near reads at least this share of
-`wall_within_cm` (a short turn leaves it on a near wall)."""
 LAG_S = 0.08
 """How far the readings of a sweep lag its heading (s): the square it finds is turned back by
 that much of the sweep."""
@@ -57,16 +38,12 @@ CHECKS = 3
 """Checks a turn may take: a completion is a new turn, and may fall short again."""
 FIT_DEG = 5.0
 """How near a square found the other sensors' readings are taken to check it."""
-ROUGH = 0.5
-"""A square a sweep finds counts only where the other sensors read roughly as predicted,
-within this share of the predicted distance (an opening: no nearer than 1 - `ROUGH` of
-its least); in a dead end every wall is at the same distance, so one sensor's valley can
-be the wrong wall."""
 SPLIT_SETTLES = 3
 """A check whose readings are split measures on, up to this many times `settle_s`."""
 SETTLED = 0.8
 """The share of a sensor's readings that must agree for a check to decide on them before
 `SPLIT_SETTLES`: misreads come in runs of three or four often enough over a maze."""
+
 
 CHECK_PORTS: tuple[Port, ...] = (
     In("tolerance_cm", float, 2.0, "cm", "a wall this close to where predicted: turned", low=0),
@@ -84,198 +61,6 @@ CHECK_PORTS: tuple[Port, ...] = (
     ),
 )
 """The ports of the check, shared by every node that checks its turns."""
-
-
-@dataclass(frozen=True)
-class Expect:
-    """A wall seen before the turn: which sensor should read it after, and at what."""
-
-    sensor: str
-    cm: float
-    lateral_cm: float = 0.0  # how far the sensor sits to the left of its line of sight
-    open: bool = False  # no wall near was read there: the sensor should read at least `cm`
-
-    def wrong(self, reading: float, tolerance_cm: float) -> bool:
-        """Whether a (median) reading after the turn says the turn did not go as planned."""
-        if self.open:
-            return reading < self.cm
-        return abs(reading - self.cm) > tolerance_cm
-
-    def roughly(self, reading: float) -> bool:
-        """Whether a reading taken while sweeping, some degrees off square, agrees with the
-        prediction: an opening reads far, a wall within `ROUGH` of its distance (or 5 cm)."""
-        if self.open:
-            return reading >= self.cm * (1 - ROUGH)
-        return abs(reading - self.cm) <= max(5.0, self.cm * ROUGH)
-
-
-def _look(ctx: RunContext, sensor: str, role: str) -> tuple[float, float, float]:
-    """A sensor's heading on the robot, how far out along it the sensor sits, and how far
-    to the left of the line through the axle along it (which makes its readings of a wall
-    lopsided as the robot turns)."""
-    mount = ctx.mounts.get(sensor)
-    if mount is None:
-        return DEFAULT_HEADINGS[role], 0.0, 0.0
-    angle = math.radians(mount.heading_deg)
-    c, s = math.cos(angle), math.sin(angle)
-    return mount.heading_deg, mount.x_cm * c + mount.y_cm * s, mount.x_cm * s - mount.y_cm * c
-
-
-def expectations(
-    ctx: RunContext,
-    sensors: Mapping[str, str],
-    angle_deg: float,
-    before: Mapping[str, float],
-    within_cm: float,
-) -> list[Expect]:
-    """Where the walls read `before` should be read after turning `angle_deg`, nearest
-    first, then the openings: a sensor that comes to look where no wall was read within
-    `within_cm` should read at least `OPEN_SHARE` of that (a turn that fell short leaves
-    it on the wall it looked at before). `sensors` maps front, left, right to the robot's
-    sensor names."""
-    looks = {name: _look(ctx, name, role) for role, name in sensors.items()}
-    found: list[Expect] = []
-    for after, (heading_a, out_a, lateral) in looks.items():
-        for seen, (heading_b, out_b, _) in looks.items():
-            off = (heading_a + angle_deg - heading_b + 180.0) % 360.0 - 180.0
-            if abs(off) >= 1.0:
-                continue
-            if before[seen] < within_cm:
-                found.append(Expect(after, before[seen] + out_b - out_a, lateral))
-            else:
-                found.append(Expect(after, within_cm * OPEN_SHARE, lateral, open=True))
-    return sorted(found, key=lambda e: (e.open, e.cm))
-
-
-def middles(values: Sequence[float]) -> tuple[float, float]:
-    """The middle value of readings, twice, or the two middle ones of an even number: a
-    turn is judged short only when both are wrong, so a tie between good readings and
-    misreads (a misread is held over two ticks) does not make one."""
-    ordered = sorted(values)
-    half = len(ordered) // 2
-    return (
-        (ordered[half], ordered[half]) if len(ordered) % 2 else (ordered[half - 1], ordered[half])
-    )
-
-
-def rise_cm(low: float) -> float:
-    """How far readings must rise above a valley's bottom to end it: clear of the noise and
-    of the lopsided readings of a sensor set to the side."""
-    return max(RISE_CM, low * PLATEAU)
-
-
-class Sweep:
-    """The readings of one sensor as the robot turns on, looking for the predicted wall: a
-    valley of readings (they fall as the wall comes square and rise again past it) whose
-    bottom is near the predicted distance. Medians, so a misread makes no valley."""
-
-    def __init__(
-        self, window_s: float, expected: float, band: float, lateral: float, inside: bool = False
-    ) -> None:
-        """`inside`: the sweep starts in the valley (near square to the wall already)."""
-        self.window = Window(window_s)
-        self.headings = Window(window_s)
-        self.expected, self.band, self.lateral = expected, band, lateral
-        self.peak = math.inf if inside else -math.inf  # the highest median since the last valley
-        self.valley: list[tuple[float, float]] = []  # (heading, median) since the fall began
-        self.near: list[float] = []  # headings of the medians in the band, since they entered it
-        self.found: float | None = None  # the heading square to the wall, once known
-        self.last: float | None = None  # the last median taken
-        self.jumps = 0  # medians in a row that jumped from it
-
-    def median(self, now: float, reading: float) -> float | None:
-        """This tick's median with the earlier readings (None: too few yet)."""
-        prior = self.window.prior(now)
-        return median_with(prior, reading) if enough(prior) else None
-
-    def ends(self, reading: float | None) -> bool:
-        """Whether this median ends a valley at the predicted wall: past square to it (the
-        readings rise again, or another wall comes nearer)."""
-        if reading is None or not self.valley or self._suspect(reading):
-            return False
-        low = min(m for _, m in self.valley)
-        return abs(low - self.expected) <= self.band and self._left(low, reading)
-
-    def _suspect(self, middle: float) -> bool:
-        """Whether a median that jumped from the last one taken is not believed yet."""
-        if self.last is None:
-            return False
-        jumped = abs(middle - self.last) > max(JUMP_CM, JUMP_SHARE * self.last)
-        return jumped and self.jumps + 1 < JUMP_TICKS
-
-    def _left(self, low: float, reading: float) -> bool:
-        """Whether a reading is out of the valley whose bottom is `low`."""
-        return reading > low + rise_cm(low) or reading < self.expected - self.band
-
-    def add(self, now: float, heading: float, reading: float) -> None:
-        middle = self.median(now, reading)
-        past = self.headings.prior(now)
-        self.window.add(now, reading)
-        self.headings.add(now, heading)
-        if middle is None:
-            return
-        if self._suspect(middle):
-            self.jumps += 1
-            return
-        self.jumps, self.last = 0, middle
-        at = median([*past, heading])  # the median belongs to the middle of its window
-        stretch = self._stretch(at, middle)
-        if self.ends(middle):
-            self.found = self._square()
-        elif stretch is not None:
-            self.found = stretch
-        elif self.valley and self._left(min(m for _, m in self.valley), middle):
-            self.valley, self.peak = [], middle  # a valley elsewhere: look on
-        elif self.valley or middle < self.peak * (1 - PLATEAU):
-            self.valley.append((at, middle))
-        else:
-            self.peak = max(self.peak, middle)
-
-    def _stretch(self, at: float, reading: float) -> float | None:
-        """The middle of a stretch of `STRETCH_DEG` or more whose medians were in the band
-        about the predicted distance, once a median leaves it; else None. It finds square
-        where there was no valley: the readings of a nearer wall beside it rose straight
-        into those of the wall (turning out of a corner), with no fall to begin one."""
-        if abs(reading - self.expected) <= self.band:
-            self.near.append(at)
-            return None
-        near, self.near = self.near, []
-        return self.middle_of(near)
-
-    @staticmethod
-    def middle_of(near: Sequence[float]) -> float | None:
-        """The middle of a stretch of headings, if it is `STRETCH_DEG` or more."""
-        if near and abs(near[-1] - near[0]) >= STRETCH_DEG:
-            return (near[0] + near[-1]) / 2
-        return None
-
-    def reject(self) -> None:
-        """Forget the square just found (another wall's): look on for the next one."""
-        self.found, self.near = None, []
-        self.peak = self.valley[-1][1] if self.valley else -math.inf
-        self.valley = []
-
-    def last_stretch(self) -> float | None:
-        """At the end of a sweep: the middle of the stretch it ended in, if long enough."""
-        return self.found if self.found is not None else self.middle_of(self.near)
-
-    def _square(self) -> float:
-        """The heading in the middle of the valley's readings near its bottom. A sensor set
-        to the side of its line of sight comes nearer the wall on one side of square: its
-        readings are corrected for that about the estimate, which is then made again."""
-        square = self._middle(self.valley)
-        for _ in range(3):
-            corrected = [
-                (h, m + self.lateral * math.sin(math.radians(h - square))) for h, m in self.valley
-            ]
-            square = self._middle(corrected)
-        return square
-
-    @staticmethod
-    def _middle(valley: Sequence[tuple[float, float]]) -> float:
-        low = min(m for _, m in valley)
-        headings = [h for h, m in valley if m <= low * (1 + PLATEAU)]
-        return (headings[0] + headings[-1]) / 2
 
 
 @dataclass(frozen=True)
@@ -382,7 +167,7 @@ class CheckedTurn:
         self.expects = expectations(self.ctx, self.sensors, self.nominal, before, within)
         front = self.sensors["front"]
         if self.open_ahead and all(e.sensor != front for e in self.expects):
-            lateral = _look(self.ctx, front, "front")[2]
+            lateral = look(self.ctx, front, "front")[2]
             self.expects.append(Expect(front, within * OPEN_SHARE, lateral, open=True))
         self.walls_before = expectations(self.ctx, self.sensors, 0.0, before, within)
         self.walls_before = [e for e in self.walls_before if not e.open and undo_ok]

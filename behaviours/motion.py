@@ -6,12 +6,14 @@ kinematics; near the target the speed falls off so the robot stops on the mark.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from mazebot.behaviours.action import Action, timeout_port
 from mazebot.behaviours.filtering import Window, enough, median_with
 from py_trees.common import Status
 
 from mazebot.node import Leaf
-from mazebot.ports import In
+from mazebot.ports import In, Port
 
 APPROACH_S = 0.25  # within this much time of the target, slow down in proportion
 TOLERANCE = 0.1  # cm or degrees: close enough to call it done
@@ -25,7 +27,7 @@ def approach_speed(remaining: float, cruise: float) -> float:
 class DriveUntil(Action):
     """Drive straight until a sensor reads below a distance (the paper: front, 10 cm)."""
 
-    ports = (
+    ports: ClassVar[tuple[Port, ...]] = (
         In("sensor", str, "front", doc="sensor to watch", sensor=True),
         In("below_cm", float, unit="cm", doc="succeed when the sensor reads less than this"),
         In("speed_cm_s", float, 10.0, "cm/s", "forward speed (negative drives backwards)"),

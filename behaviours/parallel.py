@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
+from typing import ClassVar
 
 from mazebot.behaviours.action import timeout_port
 from mazebot.behaviours.mapping import SENSOR_PORTS, median
@@ -20,6 +21,7 @@ from mazebot.behaviours.motion import DriveUntil
 from py_trees.common import Status
 
 from mazebot.context import RunContext
+from mazebot.ports import Port
 
 HEADING_GAIN = 3.0  # deg/s of turn for each degree off parallel
 MAX_STEER_DEG_S = 30.0
@@ -95,7 +97,7 @@ class DriveParallelUntil(DriveUntil):
     The paper's `DriveUntil`, steered by the slope of the side readings: the robust hill
     climber's legs, so that each wall is met square."""
 
-    ports = (
+    ports: ClassVar[tuple[Port, ...]] = (
         *(port for port in DriveUntil.ports if port.name != "timeout_s"),
         *SENSOR_PORTS[1:],  # the side sensors it steers by
         timeout_port(60.0),

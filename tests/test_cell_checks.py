@@ -13,7 +13,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from mazebot.backends.mock import MockRobot
-from mazebot.behaviours.checked_turns import SWEEP_WINDOW_S, Expect, Sweep
+from mazebot.behaviours.sweep import SWEEP_WINDOW_S, Sweep
+from mazebot.behaviours.turn_predictions import Expect
 
 from mazebot.kinematics import Kinematics
 from mazebot.profile import RobotProfile

@@ -15,7 +15,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import SimRobot
-from mazebot.behaviours.checked_turns import Expect, Sweep, expectations, middles
+from mazebot.behaviours.sweep import Sweep
+from mazebot.behaviours.turn_predictions import Expect, expectations, middles
 
 from mazebot.errors import MazebotError
 from mazebot.generate import generate
