@@ -350,3 +350,13 @@ def test_a_maze_whose_successes_all_reached_its_goal_says_so() -> None:
         "- reached the goal: 2 of 3 (67%; 95% Wilson interval 20.8% to 93.9%)",
         "- time to the goal: 31.0 ± 1.4 s (min 30.0 s, max 32.0 s)",
     ]
+
+
+def test_one_success_has_no_spread() -> None:
+    rows = [row(), row("loop", trial=2)]
+    summary = format_table(rows, summarise(rows)).split("\n\n")[-1]
+    assert summary.splitlines()[1:4] == [
+        "- escape time: 30.0 s (min 30.0 s, max 30.0 s)",
+        "- turns: 6.0 (min 6, max 6)",
+        "- path length: 350.0 cm (min 350.0 cm, max 350.0 cm)",
+    ]
