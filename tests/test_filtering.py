@@ -7,6 +7,7 @@ import math
 from typing import Any
 
 import pytest
+from bench import Bench
 from hypothesis import example, given
 from hypothesis import strategies as st
 from mazebot.behaviours.filtering import MedianGreater, Window
@@ -15,38 +16,6 @@ from py_trees.common import Status
 from mazebot.blackboard import RunBlackboard
 from mazebot.context import RunContext
 from mazebot.kinematics import Kinematics
-
-
-class Bench:
-    """A robot standing still: its clock is set by the test, each sensor reads what the
-    test last gave it, and `truth` (when given) is what a sensor should have read."""
-
-    def __init__(self, readings: dict[str, float], truth: dict[str, float] | None = None) -> None:
-        self.time_s = 0.0
-        self.readings = readings
-        self.truth = truth or {}
-        self.misleads: list[tuple[str, float, float, str]] = []
-
-    def now(self) -> float:
-        return self.time_s
-
-    def distance_cm(self, sensor: str) -> float:
-        return self.readings[sensor]
-
-    def true_distance_cm(self, sensor: str) -> float | None:
-        return self.truth.get(sensor)
-
-    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
-        self.misleads.append((sensor, read_cm, true_cm, node))
-
-    def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
-        pass
-
-    def stop(self) -> None:
-        pass
-
-    def wheel_positions(self) -> tuple[float, float]:
-        return (0.0, 0.0)
 
 
 def compare(bench: Bench, **ports: Any) -> tuple[MedianGreater, RunContext]:

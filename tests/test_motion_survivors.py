@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
+from bench import Bench
 from mazebot.behaviours.motion import DriveUntil
 from mazebot.behaviours.parallel import DriveParallelUntil
 from py_trees.common import Status
@@ -17,40 +18,6 @@ from mazebot.kinematics import Kinematics
 
 KINEMATICS = Kinematics(5.6, 12.0)
 TICK_S = 0.125
-
-
-class Bench:
-    """A robot whose clock, sensors and wheels the test sets; `truth` (when given) is what a
-    sensor should have read, and every command and misread it is told of is kept."""
-
-    def __init__(self, readings: dict[str, float]) -> None:
-        self.time_s = 0.0
-        self.readings = readings
-        self.truth: dict[str, float] = {}
-        self.wheels = (0.0, 0.0)
-        self.speeds: list[tuple[float, float]] = []
-        self.misleads: list[tuple[str, float, float, str]] = []
-
-    def now(self) -> float:
-        return self.time_s
-
-    def distance_cm(self, sensor: str) -> float:
-        return self.readings[sensor]
-
-    def true_distance_cm(self, sensor: str) -> float | None:
-        return self.truth.get(sensor)
-
-    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
-        self.misleads.append((sensor, read_cm, true_cm, node))
-
-    def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
-        self.speeds.append((left_deg_s, right_deg_s))
-
-    def stop(self) -> None:
-        self.speeds.append((0.0, 0.0))
-
-    def wheel_positions(self) -> tuple[float, float]:
-        return self.wheels
 
 
 def drive_until(
