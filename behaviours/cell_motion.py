@@ -9,13 +9,13 @@ reveal stays in the pose, and TurnTo turns it away.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 
 from mazebot.behaviours.action import timeout_port
 from mazebot.behaviours.checked_turns import CHECK_PORTS, CheckedTurn, CheckSettings
 from mazebot.behaviours.mapping import SENSOR_PORTS, centred_cm, median
 from mazebot.behaviours.motion import ByOdometry, TurnInPlace
+from mazebot.behaviours.parallel import heading_of
 from py_trees.common import Status
 
 from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, CellMap, CellPose, robot_side
@@ -25,7 +25,6 @@ HEADING_GAIN = 3.0  # deg/s of turn for each degree off the road's direction
 OFFSET_GAIN = 6.0  # deg/s of turn for each cm off the road's middle
 MAX_STEER_DEG_S = 45.0
 SLOPE_WINDOW = 20  # ticks of wall readings that estimate the heading
-SLOPE_MIN_CM = 10.0  # the least travel over the window that gives a heading
 SLOPE_BLEND = 0.1  # how much of each new estimate enters the heading belief
 MEDIAN_OF = 5  # ticks of side readings whose median is used: a misread lasts one update
 MEDIAN_LEAST = 3  # readings a median needs before it is trusted (a drive's first ticks)
@@ -136,17 +135,9 @@ class DriveCells(ByOdometry):
 
     def _learn_heading(self) -> None:
         """Fit the offset's change along the road: its slope is the true heading."""
-        first, last = self.track[0], self.track[-1]
-        if last[0] - first[0] < SLOPE_MIN_CM:
-            return
-        n = len(self.track)
-        mean_s = sum(t[0] for t in self.track) / n
-        mean_e = sum(t[1] for t in self.track) / n
-        spread = sum((t[0] - mean_s) ** 2 for t in self.track)
-        slope = sum((t[0] - mean_s) * (t[1] - mean_e) for t in self.track) / spread
-        mean_heading = sum(t[2] for t in self.track) / n
-        estimate = mean_heading - math.degrees(math.atan(slope))
-        self.heading_ref += SLOPE_BLEND * (estimate - self.heading_ref)
+        estimate = heading_of(self.track)
+        if estimate is not None:
+            self.heading_ref += SLOPE_BLEND * (estimate - self.heading_ref)
 
     def terminate(self, new_status: Status) -> None:
         super().terminate(new_status)
