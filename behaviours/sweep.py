@@ -81,6 +81,7 @@ class Sweep:
         return reading > low + rise_cm(low) or reading < self.expected - self.band
 
     def add(self, now: float, heading: float, reading: float) -> None:
+        """Take this tick's reading at the wheels' heading; `found` is set once square is."""
         middle = self.median(now, reading)
         past = self.headings.prior(now)
         self.window.add(now, reading)
