@@ -254,7 +254,6 @@ class CheckedTurn:
         expect = self.expect
         self.sweep = Sweep(SWEEP_WINDOW_S, expect.cm, band, expect.lateral_cm, self.undoing)
         self.looks = {e.sensor: Window(SWEEP_WINDOW_S) for e in self._others()}
-        self.looks_at = Window(SWEEP_WINDOW_S)
         self.seen: list[tuple[Expect, float, float]] = []  # (prediction, heading, median)
         self.sweep_from = self.heading()
         self.sweeps += 1
@@ -266,11 +265,10 @@ class CheckedTurn:
             return []
         return [e for e in self.expects if self.expect is None or e.sensor != self.expect.sensor]
 
-    def _look_around(self, now: float, heading: float) -> None:
+    def _look_around(self, now: float) -> None:
         """Note the other sensors' medians along the sweep, each at the middle heading of
-        its window (as the sweep's own)."""
-        at = median([*self.looks_at.prior(now), heading])
-        self.looks_at.add(now, heading)
+        the sweep's window (after the sweep has taken this tick's heading)."""
+        at = median(self.sweep.headings.prior(now))
         for expect in self._others():
             look, reading = self.looks[expect.sensor], self.ctx.distance(expect.sensor)
             self.seen.append((expect, at, median([*look.prior(now), reading])))
@@ -296,16 +294,14 @@ class CheckedTurn:
         )
         found = sweep.found
         sweep.add(now, heading, self.ctx.distance(sensor))
-        self._look_around(now, heading)
+        self._look_around(now)
         if sweep.found is not None and sweep.found != found:
             if not self._fits(sweep.found):
                 sweep.reject()  # square to a wall, but not the predicted one: sweep on
             done = sweep.found is not None  # a stretch ends the sweep as a valley does
         if not done and abs(heading - self.sweep_from) >= self.settings.sweep_deg:
             sweep.found = sweep.last_stretch()
-            if (
-                sweep.found is None and self.sweeps < SWEEPS
-            ):  # no wall where predicted: the sweep slipped too?
+            if sweep.found is None and self.sweeps < SWEEPS:  # none: the sweep slipped too?
                 self._start_sweep()
                 self.ctx.stop()  # a new turn: the tyres grip again
                 return Status.RUNNING
