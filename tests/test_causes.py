@@ -558,8 +558,8 @@ def test_a_stuck_robot_without_a_fault_drifted_into_a_wall() -> None:
         verdict = referee.observe(i * 0.05, (60.0, 60.0, 0.0), 0.0)
     assert verdict is not None and verdict.outcome == "stuck"
     assert verdict.reason == (
-        "failed at 1st turn: drift into a wall, then stuck (moved less than 2 cm in 10 s) "
-        "at 10.00 s"
+        "failed at 1st turn: drift into a wall, then stuck (moved less than 2 cm and turned"
+        " through less than 45° in 10 s) at 10.00 s"
     )
     assert (verdict.details["cause"], verdict.details["cause_detail"]) == ("drift into a wall", "")
 

@@ -155,7 +155,38 @@ def test_stuck_is_less_than_2_cm_in_10_s(moved_cm, stuck) -> None:
     if stuck:
         assert verdict is not None and verdict.outcome == "stuck"
         assert verdict.time_s == 10.0
-        assert "moved less than 2 cm in 10 s" in verdict.reason
+        assert "moved less than 2 cm and turned through less than 45° in 10 s" in verdict.reason
+    else:
+        assert verdict is None
+
+
+@pytest.mark.parametrize(("turned_deg", "stuck"), [(44.0, True), (-44.0, True), (46.0, False)])
+def test_stuck_is_also_less_than_45_degrees_turned_in_10_s(turned_deg, stuck) -> None:
+    """Turning in place is no more stuck than creeping forward: a robot whose headings have
+    spanned 45 degrees has done something, either way, across +-180."""
+    referee = Referee(box(4, 4), (60.0, 60.0, 170.0))
+    verdict = None
+    for i in range(201):  # 10 s of samples, turning turned_deg in all
+        t = i * 0.05
+        heading = (170.0 + turned_deg * t / 10.0 + 180.0) % 360.0 - 180.0
+        verdict = referee.observe(t, (60.0, 60.0, heading), 0.0)
+    if stuck:
+        assert verdict is not None and verdict.outcome == "stuck"
+    else:
+        assert verdict is None
+
+
+@pytest.mark.parametrize(("low", "high", "stuck"), [(-10.0, 30.0, True), (-20.0, 30.0, False)])
+def test_turning_back_and_forth_is_stuck_within_45_degrees(low, high, stuck) -> None:
+    """A robot that turns back and forth across 40 degrees is wobbling in place: after 10 s
+    it is stuck; across 50 (a turn tried, undone, tried again) it is at work."""
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    verdict = None
+    for i in range(201):
+        heading = high if (i // 20) % 2 else low
+        verdict = referee.observe(i * 0.05, (60.0, 60.0, heading), 0.0)
+    if stuck:
+        assert verdict is not None and verdict.outcome == "stuck" and verdict.time_s == 10.0
     else:
         assert verdict is None
 

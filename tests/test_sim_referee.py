@@ -78,11 +78,21 @@ def test_scraping_along_a_wall_is_not_a_collision() -> None:
 
 def test_a_robot_that_does_not_move_is_stuck_after_10_s() -> None:
     robot = SimRobot(PROFILE, box(120, 120, Pose(60, 60, 0)))
-    robot.set_wheel_speeds(-100, 100)  # spinning in place is no progress either
     run_until_verdict(robot)
     verdict = robot.verdict()
     assert verdict is not None and verdict.outcome == "stuck"
     assert verdict.time_s == pytest.approx(10.0, abs=0.06)
+
+
+def test_a_robot_turning_in_place_is_not_stuck() -> None:
+    """Turning in place is the robot at work (a checked turn and its completions can take
+    longer than 10 s), not a robot stuck: it ends by the time limit here."""
+    robot = SimRobot(PROFILE, box(120, 120, Pose(60, 60, 0)))
+    robot.set_wheel_speeds(-100, 100)
+    run_until_verdict(robot, limit_s=25.0)
+    assert robot.verdict() is None
+    _, _, heading = robot.pose()
+    assert robot.now() >= 25.0 and heading != 0.0
 
 
 def test_entering_the_same_cell_the_same_way_again_and_again_is_a_loop() -> None:

@@ -8,7 +8,10 @@ It samples the robot at a fixed period of simulated time and judges:
 - `collision`: the walls push the robot harder than `collision_force_n` for
   `collision_time_s` while it moves less than `collision_travel_cm` (a wall blocks it; a
   robot scraping along a wall is not stopped, and only its contact time is counted);
-- `stuck`: the robot moved less than `stuck_distance_cm` in `stuck_time_s`;
+- `stuck`: in `stuck_time_s` the robot moved less than `stuck_distance_cm` and its
+  headings spanned less than `stuck_turn_deg` (a robot turning in place to look about is
+  not stuck: a checked turn and its completions can take longer than that; one pressed
+  motionless against a wall, or spinning its wheels, is);
 - `loop`: the robot entered the same cell with the same heading (rounded to 90 degrees)
   `loop_entries` times;
 - with `goal_ends_run` off (a tree that ends its own run, `ends_own_run` in its file) in
@@ -69,6 +72,7 @@ class Rules:
     collision_travel_cm: float = 2.0
     stuck_distance_cm: float = 2.0
     stuck_time_s: float = 10.0
+    stuck_turn_deg: float = 45.0
     loop_entries: int = 4
     cell_margin_cm: float = 2.0  # a cell counts as entered this far inside it
     turn_check_min_deg: float = 45.0  # in-place turns of the wheels this large are checked
@@ -116,8 +120,13 @@ def fault_detail(fault: dict[str, Any]) -> str:
     return f"{head}, {tail[:-1]}" if head and tail.endswith(")") else what
 
 
-def _moved(since: tuple[float, float, float], x: float, y: float) -> float:
+def _moved(since: tuple[float, ...], x: float, y: float) -> float:
     return math.hypot(x - since[1], y - since[2])
+
+
+def _relative(since: tuple[float, float, float, float], heading_deg: float) -> float:
+    """The heading as an angle from the one at `since` (deg, -180 to 180)."""
+    return (heading_deg - since[3] + 180.0) % 360.0 - 180.0
 
 
 def _where(x: float, y: float, heading_deg: float) -> dict[str, Any]:
@@ -137,10 +146,11 @@ class Referee:
         self.maze = maze
         self.rules = rules or Rules()
         self.verdict: Verdict | None = None
-        x, y, _ = start
+        x, y, heading_deg = start
         self._pressed: tuple[float, float, float] | None = None  # since when, and where
         self.contact_s = 0.0  # time spent pressed against walls, blocked or scraping
-        self._anchor = (0.0, x, y)
+        self._anchor = (0.0, x, y, heading_deg)  # since when, where and which way it is still
+        self._span = (0.0, 0.0)  # the headings since the anchor, least and most, from its own
         self._cell: tuple[int, int] | None = None
         self.entries: dict[tuple[tuple[int, int], int], int] = {}
         self.route = maze.route()
@@ -217,14 +227,18 @@ class Referee:
                 )
         else:
             self._pressed = None
-        if _moved(self._anchor, x, y) >= r.stuck_distance_cm:
-            self._anchor = (time_s, x, y)
-        elif time_s - self._anchor[0] >= r.stuck_time_s - 1e-9:
+        anchor, turned = self._anchor, _relative(self._anchor, heading_deg)
+        low, high = min(self._span[0], turned), max(self._span[1], turned)
+        self._span = low, high
+        if _moved(anchor, x, y) >= r.stuck_distance_cm or high - low >= r.stuck_turn_deg:
+            self._anchor, self._span = (time_s, x, y, heading_deg), (0.0, 0.0)
+        elif time_s - anchor[0] >= r.stuck_time_s - 1e-9:
             return self._fail(
                 "stuck",
                 time_s,
                 _where(x, y, heading_deg),
-                f"moved less than {r.stuck_distance_cm:g} cm in {r.stuck_time_s:g} s",
+                f"moved less than {r.stuck_distance_cm:g} cm and turned through less than"
+                f" {r.stuck_turn_deg:g}° in {r.stuck_time_s:g} s",
             )
         return None
 
