@@ -18,7 +18,7 @@ from mazebot.behaviours.motion import ByOdometry, TurnInPlace
 from mazebot.behaviours.parallel import heading_of
 from py_trees.common import Status
 
-from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, CellMap, CellPose, robot_side
+from mazebot.cell_map import DIRECTIONS, SIDE_CHOICES, SIDES, CellMap, CellPose, robot_side
 from mazebot.ports import Entry, In
 
 HEADING_GAIN = 3.0  # deg/s of turn for each degree off the road's direction
@@ -172,7 +172,7 @@ class TurnTo(TurnInPlace):
         ),
         In("speed_deg_s", float, 90.0, "deg/s", "cruising turn rate", low=1),
         Entry("pose", CellPose, "the pose, turned when the turn ends"),
-        Entry("map", CellMap, "the map: a checked turn to a side it knows open reads open"),
+        Entry("map", CellMap, "the map: a checked turn also checks the walls it knows"),
         In(
             "check",
             bool,
@@ -203,11 +203,15 @@ class TurnTo(TurnInPlace):
             sensors = {"front": self.front, "left": self.left, "right": self.right}
             turn = (self.target, self.cruise, 90.0 * self.quarters)
             settings = CheckSettings.of(self)
-            ahead = (self.pose.heading + self.quarters) % 4
-            known_open = self.map.wall(self.pose.cell, ahead) is False
             self.checked = CheckedTurn(
-                self.name, self.ctx, sensors, turn, settings, undo=True, open_ahead=known_open
+                self.name, self.ctx, sensors, turn, settings, undo=True, mapped=self._sight()
             )
+
+    def _sight(self) -> dict[str, tuple[float, bool]]:
+        """What the map says the front, left and right sensors should read after the turn."""
+        ahead = self.pose.heading + self.quarters
+        seen = {side: self.map.sight(self.pose.cell, (ahead + SIDES[side]) % 4) for side in SIDES}
+        return {side: found for side, found in seen.items() if found and side != "back"}
 
     def step(self) -> Status:
         if self.checked is not None:

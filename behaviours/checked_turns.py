@@ -23,13 +23,16 @@ from mazebot.behaviours.filtering import Window, enough
 from mazebot.behaviours.mapping import SENSOR_PORTS, median
 from mazebot.behaviours.motion import TOLERANCE, approach_speed
 from mazebot.behaviours.sweep import PLATEAU, SWEEP_WINDOW_S, Sweep
-from mazebot.behaviours.turn_predictions import OPEN_SHARE, Expect, expectations, look, middles
+from mazebot.behaviours.turn_predictions import Expect, expectations, middles, with_map
 from py_trees.common import Status
 
 from mazebot.context import RunContext
 from mazebot.ports import In, Port
+from mazebot.robot import NOTHING_IN_RANGE_CM
 
 SWEEPS = 2
+MAP_SWEEP_SLOWER = 3.0
+"""How many times slower a completion sweeps for a wall only the map predicts."""
 """Sweeps a completion may take: the first may slip as the turn did."""
 LAG_S = 0.08
 """How far the readings of a sweep lag its heading (s): the square it finds is turned back by
@@ -91,16 +94,16 @@ class CheckedTurn:
         turn: tuple[float, float, float],
         settings: CheckSettings,
         undo: bool = False,
-        open_ahead: bool = False,
+        mapped: Mapping[str, tuple[float, bool]] | None = None,
     ) -> None:
         """`turn`: the wheels' target (deg, CCW positive), the cruising rate, and the
         nominal angle the walls move by (a multiple of 90 to be checked). `undo`: a turn
         short with no wall to square to after it is turned back to the wall it began
         square to, and turned again (for a robot that turns in the middle of a cell).
-        `open_ahead`: the way the turn faces is known open (a map), so the front should
-        read open after it where no sensor looked before (a back turn)."""
+        `mapped`: what a map says front, left and right should read after the turn
+        (`turn_predictions.with_map`)."""
         self.name, self.ctx, self.sensors, self.settings = name, ctx, dict(sensors), settings
-        self.open_ahead = open_ahead
+        self.mapped = mapped or {}
         self.target, self.cruise, self.nominal = turn
         self.start_deg = ctx.odometry()
         self.expects: list[Expect] = []  # the walls read before the turn, nearest first
@@ -164,11 +167,8 @@ class CheckedTurn:
             return Status.RUNNING
         before = {s: median(w.values()) for s, w in self.windows.items()}
         within, undo_ok = self.settings.wall_within_cm, self.undo
-        self.expects = expectations(self.ctx, self.sensors, self.nominal, before, within)
-        front = self.sensors["front"]
-        if self.open_ahead and all(e.sensor != front for e in self.expects):
-            lateral = look(self.ctx, front, "front")[2]
-            self.expects.append(Expect(front, within * OPEN_SHARE, lateral, open=True))
+        read = expectations(self.ctx, self.sensors, self.nominal, before, within)
+        self.expects = with_map(self.ctx, self.sensors, self.mapped, read, within)
         self.walls_before = expectations(self.ctx, self.sensors, 0.0, before, within)
         self.walls_before = [e for e in self.walls_before if not e.open and undo_ok]
         self._enter("turn")
@@ -223,16 +223,26 @@ class CheckedTurn:
             return Status.SUCCESS
         if self.checks >= CHECKS:
             return Status.SUCCESS  # as square as the sensors could make it: drive on
-        walls = [e for e in wrong({s: self.ctx.distance(s) for s in sensors}) if not e.open]
-        walls = walls or [e for e in self.expects if not e.open]
-        self.undoing = not walls  # no wall to complete on: back to square, and turn again
-        self.expect = walls[0] if walls else self.walls_before[0]
+        self.expect = self._square_to(wrong({s: self.ctx.distance(s) for s in sensors}))
         self.completed = True
         self.checks += 1
         self.sweeps = 0
         self._enter("sweep")
         self._start_sweep()
         return Status.RUNNING
+
+    def _square_to(self, wrong: list[Expect]) -> Expect:
+        """The wall a completion squares up to: the nearest wall read before the turn that
+        is not where predicted, else the nearest read at all; without one, the wall the turn
+        began square to (undoing the turn: `undoing`); without that either, a wall the map
+        knows (a far one, swept slowly: an open junction)."""
+        read = [e for e in self.expects if not e.open and not e.slack_cm]
+        walls = [e for e in wrong if e in read] or read
+        self.undoing = not walls and bool(self.walls_before)
+        if walls or self.undoing:
+            return walls[0] if walls else self.walls_before[0]
+        mapped = [e for e in self.expects if not e.open]
+        return next((e for e in wrong if e in mapped), mapped[0])
 
     def _split(self, prior: Mapping[str, list[float]], reading: Mapping[str, float]) -> bool:
         """Whether the readings are split: no prediction is wrong by `SETTLED` of its
@@ -250,7 +260,7 @@ class CheckedTurn:
 
     def _start_sweep(self) -> None:
         assert self.expect is not None
-        band = self.settings.tolerance_cm + self.expect.cm * PLATEAU
+        band = self.settings.tolerance_cm + self.expect.slack_cm + self.expect.cm * PLATEAU
         expect = self.expect
         self.sweep = Sweep(SWEEP_WINDOW_S, expect.cm, band, expect.lateral_cm, self.undoing)
         self.looks = {e.sensor: Window(SWEEP_WINDOW_S) for e in self._others()}
@@ -277,12 +287,20 @@ class CheckedTurn:
     def _fits(self, square: float) -> bool:
         """Whether the other sensors read roughly as predicted within `FIT_DEG` of a square
         the sweep found, in one median at least (misreads in a row can make a few; where
-        they did not read there, it fits)."""
+        they did not read there, it fits). Where a wall is predicted and they read nothing
+        in range there, twice as far about it is asked: a burst of misreads makes a few
+        such medians, a way open where the wall should be makes them all along."""
         for expect in self._others():
-            near = [m for e, h, m in self.seen if e is expect and abs(h - square) <= FIT_DEG]
+            near = self._seen_about(expect, square, FIT_DEG)
+            if not expect.open and all(m >= NOTHING_IN_RANGE_CM for m in near):
+                near = self._seen_about(expect, square, 2 * FIT_DEG)
             if near and not any(expect.roughly(m) for m in near):
                 return False
         return True
+
+    def _seen_about(self, expect: Expect, square: float, within_deg: float) -> list[float]:
+        """The medians a sensor read along the sweep within `within_deg` of a square."""
+        return [m for e, h, m in self.seen if e is expect and abs(h - square) <= within_deg]
 
     def _sweep(self) -> Status:
         """Turn on in the turn's direction until the sensor has passed square to the wall."""
@@ -308,14 +326,20 @@ class CheckedTurn:
             done = True
         if done:
             found = sweep.found  # None: never square to it, so trust the wheels
-            lag = math.copysign(self.settings.sweep_speed_deg_s * LAG_S, self._sweep_sign())
+            lag = math.copysign(self._sweep_rate() * LAG_S, self._sweep_sign())
             self.goal = self.target if found is None else found - lag
             if found is None:
                 self.checks = CHECKS  # the sensors cannot tell more: no more checks
             self._enter("back")
             return self._back()
-        self.ctx.drive(0.0, math.copysign(self.settings.sweep_speed_deg_s, self._sweep_sign()))
+        self.ctx.drive(0.0, math.copysign(self._sweep_rate(), self._sweep_sign()))
         return Status.RUNNING
+
+    def _sweep_rate(self) -> float:
+        """The sweep's turn rate: a far wall the map predicts is square for a few degrees
+        only, so it is swept at a third of the rate, for as many readings."""
+        slow = self.expect is not None and self.expect.slack_cm > 0.0
+        return self.settings.sweep_speed_deg_s / (MAP_SWEEP_SLOWER if slow else 1.0)
 
     def _sweep_sign(self) -> float:
         """On in the turn's direction; back against it to undo a turn."""

@@ -19,6 +19,9 @@ DEFAULT_HEADINGS = {"front": 0.0, "left": 90.0, "right": -90.0}
 OPEN_SHARE = 0.5
 """A sensor turned to look where no wall was near reads at least this share of
 `wall_within_cm` (a short turn leaves it on a near wall)."""
+MAP_SLACK_CM, MAP_SLACK_SHARE = 3.0, 0.1
+"""A wall the map predicts is read within the check's tolerance and this much more, fixed
+and as a share of its distance: the robot stands near a cell's centre, not on it."""
 ROUGH = 0.5
 """A square a sweep finds counts only where the other sensors read roughly as predicted,
 within this share of the predicted distance (an opening: no nearer than 1 - `ROUGH` of
@@ -34,12 +37,13 @@ class Expect:
     cm: float
     lateral_cm: float = 0.0  # how far the sensor sits to the left of its line of sight
     open: bool = False  # no wall near was read there: the sensor should read at least `cm`
+    slack_cm: float = 0.0  # how much farther off than the check's tolerance it may read
 
     def wrong(self, reading: float, tolerance_cm: float) -> bool:
         """Whether a (median) reading after the turn says the turn did not go as planned."""
         if self.open:
             return reading < self.cm
-        return abs(reading - self.cm) > tolerance_cm
+        return abs(reading - self.cm) > tolerance_cm + self.slack_cm
 
     def roughly(self, reading: float) -> bool:
         """Whether a reading taken while sweeping, some degrees off square, agrees with the
@@ -85,6 +89,35 @@ def expectations(
             else:
                 found.append(Expect(after, within_cm * OPEN_SHARE, lateral, open=True))
     return sorted(found, key=lambda e: (e.open, e.cm))
+
+
+def with_map(
+    ctx: RunContext,
+    sensors: Mapping[str, str],
+    mapped: Mapping[str, tuple[float, bool]],
+    found: Sequence[Expect],
+    within_cm: float,
+) -> list[Expect]:
+    """The predictions `found` from the readings, with what the map says where they say
+    nothing or only "open": a wall the map knows (the sensor comes to look where no sensor
+    looked, or where no wall was read within `within_cm`), or an opening it knows. In an
+    open junction the readings before a turn predict nothing, but the map knows the way
+    the robot came. `mapped` maps front, left, right to `CellMap.sight` after the turn: cm
+    from the axle, and whether a wall (else an opening at least that far)."""
+    kept = list(found)
+    for role, name in sensors.items():
+        seen, mine = mapped.get(role), [e for e in found if e.sensor == name]
+        if seen is None or any(not e.open for e in mine):
+            continue  # a wall read before predicts it better than the map
+        cm, wall = seen
+        _, ahead_cm, lateral = look(ctx, name, role)
+        if wall and (not mine or cm - ahead_cm >= within_cm):
+            slack = MAP_SLACK_CM + MAP_SLACK_SHARE * cm
+            kept = [e for e in kept if e.sensor != name]
+            kept.append(Expect(name, cm - ahead_cm, lateral, slack_cm=slack))
+        elif not wall and not mine:
+            kept.append(Expect(name, within_cm * OPEN_SHARE, lateral, open=True))
+    return sorted(kept, key=lambda e: (e.open, e.cm))
 
 
 def middles(values: Sequence[float]) -> tuple[float, float]:

@@ -134,6 +134,23 @@ class CellMap:
             self.walls[edge] = present
             self.changes += 1
 
+    def sight(self, cell: Cell, direction: int, cells: int = 3) -> tuple[float, bool] | None:
+        """What the map says a sensor at the centre of `cell` looking along `direction`
+        should read: the distance (cm) to the first known wall (True), or to the first side
+        not known, or `cells` sides on (False: a reading at least that far); None when the
+        cell's own side that way is not known. A wall beyond the cell is known only down a
+        corridor, walls known on both sides of every cell crossed: where a side is open,
+        the end of the wall beyond it faces the sensor, a few degrees off its line."""
+        crossed, beside = 0, ((direction + 1) % 4, (direction + 3) % 4)
+        while (known := self.wall(cell, direction)) is False and crossed < cells:
+            crossed += 1
+            cell = cell[0] + STEPS[direction][0], cell[1] + STEPS[direction][1]
+            if not all(self.wall(cell, side) for side in beside):
+                return (crossed - 0.5) * self.cell_cm + self.wall_cm / 2, False
+        if known is None and crossed == 0:
+            return None
+        return (crossed + 0.5) * self.cell_cm - self.wall_cm / 2, known is True
+
     def at_goal(self, cell: Cell) -> bool:
         """In a goal cell, or (an exit goal) outside the maze."""
         return not self.inside(cell) if self.goal == EXIT else cell in self.goal

@@ -177,18 +177,20 @@ def r_valley(left: str, degrees: str = "75") -> str:
     return f"front: 200, left: {left}, right: {right} / {degrees}"
 
 
+@pytest.mark.parametrize("down_the_way", ["200", "255"])
 def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
-    make_tree, make_mock, run_tree, paper_robot
+    make_tree, make_mock, run_tree, paper_robot, down_the_way
 ) -> None:
     # A back turn in a dead end slipped: both side sensors read the corners (12 cm) where
     # each should read the other's wall (9 and 9.5). Sweeping on, the right sensor comes
     # square to the dead end's far wall first (9 cm): but there the left reads open where
-    # its wall should be. The sweep goes on to the wall that fits both.
+    # its wall should be (a far wall, or nothing in range all along). The sweep goes on to
+    # the wall that fits both.
     robot = make_mock(
         scenario(
             "front: 10, left: 9, right: 9.5 / 179.5",
             "front: 14, left: 12, right: 12 / 30",
-            r_valley("200"),  # the far wall: the left looks down the open way
+            r_valley(down_the_way),  # the far wall: the left looks down the open way
             r_valley("9.5"),  # the right square to the wall the left one read
             "front: 200, left: 9.5, right: 9",
         )
@@ -199,6 +201,29 @@ def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
     assert outcome.turns == 1
     assert sweeps(robot) == 1
     assert -heading(robot, paper_robot) > 180.0 + 30.0 + 75.0
+
+
+def test_a_burst_of_nothing_in_range_does_not_deny_a_square(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # The same slipped back turn, but at the first square the left reads its wall, 9.5
+    # cm, but for a burst of misreads of nothing in range (0.5 s, 30 degrees) just there:
+    # the square fits, and the sweep ends at it rather than turning on past it.
+    burst = "{after_s: [[0, 9.5], [0.35, 255], [0.85, 9.5]]}"
+    robot = make_mock(
+        scenario(
+            "front: 10, left: 9, right: 9.5 / 179.5",
+            "front: 14, left: 12, right: 12 / 30",
+            r_valley(burst, "100"),
+            "front: 200, left: 9.5, right: 9",
+        )
+    )
+    outcome = run_tree(
+        make_tree(cell_tree("TurnTo: {to: back, check: true, sweep_deg: 180}")), robot
+    )
+    assert outcome.turns == 1
+    assert sweeps(robot) == 1
+    assert 180.0 + 30.0 < -heading(robot, paper_robot) < 180.0 + 30.0 + 75.0
 
 
 def test_a_square_fits_though_misreads_in_a_row_deny_it_for_a_while(
@@ -302,3 +327,56 @@ def test_two_misreads_in_a_row_in_a_valley_do_not_end_it(square, at, misread) ->
         if sweep.found is not None:
             break
     assert sweep.found == pytest.approx(square, abs=12.0)
+
+
+# -- in an open junction the map checks the turn: the way the robot came is known
+
+JUNCTION = """
+trees:
+  Main:
+    Sequence:
+      - StartMap: {size: 5x5, cell_cm: 30, start: "2,0", heading: south, goal: exit}
+      - SenseWalls                     # a dead end: walls south, east and west
+      - TurnTo: {to: back}
+      - DriveCells: {cells: 1}         # north to (2, 1), a junction open on every side
+      - SenseWalls
+      - TurnTo: {to: left, check: true}  # west: the left sensor looks back south
+"""
+OPENING = "{start_cm: 9, per_cm: 30}"
+"""A side wall that ends as the robot drives out of the dead end."""
+COME_NORTH = (
+    "front: 9, left: 9, right: 9 / 179.5",
+    f"front: 200, left: {OPENING}, right: {OPENING} / 89.5",
+)
+"""Facing the dead end's south wall, turning back, and driving north into the junction,
+where nothing is within sight before the left turn."""
+
+
+@pytest.mark.parametrize(
+    ("after_turn", "completions"),
+    [
+        ("front: 200, left: 20, right: 200 / 20", 1),  # short: the left reads a corner
+        ("front: 200, left: 40, right: 200", 0),  # turned: it reads the dead end's wall
+    ],
+)
+def test_a_turn_in_an_open_junction_is_checked_by_the_walls_the_map_knows(
+    make_tree, make_mock, run_tree, paper_robot, after_turn, completions
+) -> None:
+    # Before the turn every sensor reads open, so the readings predict nothing a slip
+    # would break; the map knows the dead end behind, walled on both sides, whose south
+    # wall the left sensor should read after the turn (44.4 cm from the axle, 39.4 from
+    # it). Short, it reads 20: the completion sweeps on, slowly, and squares on the wall.
+    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    robot = make_mock(
+        scenario(
+            *COME_NORTH,
+            after_turn,
+            f"front: 200, left: {valley}, right: 200 / 40",
+            "front: 200, left: 40, right: 200",
+        )
+    )
+    outcome = run_tree(make_tree(JUNCTION), robot)
+    assert outcome.turns == 2, outcome.reason
+    assert sweeps(robot, clockwise=False) == completions  # the back turn is clockwise
+    turned = heading(robot, paper_robot) + 180.0
+    assert turned == pytest.approx(90.0, abs=1.0) if not completions else turned > 105.0

@@ -507,3 +507,64 @@ def test_a_bad_set_of_a_maze_parameter_is_still_a_load_time_error() -> None:
         compile_tree(
             ROOT / "trees" / "wall_follower.yaml", {"start_cell": "x"}, SENSORS, maze=given_by_maze
         )
+
+
+# -- sight: what a sensor in a cell should read along the walls the map knows
+
+
+def corridor(open_sides: int, end: bool | None, walled: bool = True) -> CellMap:
+    """A map that knows `open_sides` open sides east of (0, 2), then a wall, an opening,
+    or nothing (None) on the next; the cells crossed walled north and south, or not."""
+    known = empty_map(8, 5)
+    for col in range(open_sides):
+        known.set_wall((col, 2), 0, False)
+        known.set_wall((col + 1, 2), 1, walled)
+        known.set_wall((col + 1, 2), 3, walled)
+    if end is not None:
+        known.set_wall((open_sides, 2), 0, end)
+    return known
+
+
+@pytest.mark.parametrize("open_sides", [0, 1, 2, 3])
+def test_sight_reaches_the_first_known_wall(open_sides: int) -> None:
+    assert corridor(open_sides, True).sight((0, 2), 0) == (
+        pytest.approx((open_sides + 0.5) * 30.0 - 0.6),
+        True,
+    )
+
+
+@pytest.mark.parametrize("end", [False, None])
+def test_sight_past_what_is_known_is_a_lower_bound(end: bool | None) -> None:
+    """An unknown side, or one beyond `cells` sides, says only: at least that far."""
+    seen = corridor(2, end).sight((0, 2), 0, cells=2)
+    assert seen == (pytest.approx(2.5 * 30.0 - 0.6), False)
+    assert corridor(1, None).sight((0, 2), 0) == (pytest.approx(44.4), False)
+
+
+def test_sight_says_nothing_where_the_cells_own_side_is_unknown() -> None:
+    assert corridor(0, None).sight((0, 2), 0) is None
+    assert corridor(2, True).sight((0, 2), 1) is None  # north of it: never seen
+
+
+@pytest.mark.parametrize("open_side", [1, 3])
+def test_a_wall_beyond_an_opening_at_the_side_is_not_in_sight(open_side: int) -> None:
+    """Where a cell crossed is open to a side, the end of the wall beyond the opening faces
+    the sensor a few degrees off its line, and a turn a few degrees off reads it: the
+    wall at the corridor's end is no prediction then, only an opening as far as that."""
+    known = corridor(3, True)
+    known.set_wall((2, 2), open_side, False)
+    assert known.sight((0, 2), 0) == (pytest.approx(1.5 * 30.0 + 0.6), False)
+    assert corridor(3, True, walled=False).sight((0, 2), 0) == (pytest.approx(15.6), False)
+    unknown = corridor(3, True)
+    del unknown.walls[((1, 2), 1)]  # not known: no better than open
+    assert unknown.sight((0, 2), 0) == (pytest.approx(15.6), False)
+
+
+def test_sight_is_the_same_from_either_cell_of_a_side() -> None:
+    """A wall seen from the cell beyond it (its west side) bounds the sight west too."""
+    known = empty_map(8, 5)
+    known.set_wall((3, 2), 2, False)  # (3,2) west: open, the side between (2,2) and (3,2)
+    known.set_wall((2, 2), 1, True)
+    known.set_wall((2, 2), 3, True)
+    known.set_wall((2, 2), 2, True)
+    assert known.sight((3, 2), 2) == (pytest.approx(1.5 * 30.0 - 0.6), True)

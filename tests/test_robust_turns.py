@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import SimRobot
 from mazebot.behaviours.sweep import Sweep
-from mazebot.behaviours.turn_predictions import Expect, expectations, middles
+from mazebot.behaviours.turn_predictions import Expect, expectations, middles, with_map
 
 from mazebot.errors import MazebotError
 from mazebot.generate import generate
@@ -433,3 +433,57 @@ def test_a_short_turn_with_only_openings_ahead_is_undone_and_turned_again(
     assert undone  # turned back, the other way, until square to the wall again
     assert sweeps(robot) == 2  # the last of the way back to square, and the turn again
     assert -160.0 < heading(robot, paper_robot) < -110.0  # two turns less the way back
+
+
+# -- what the map adds: in an open junction the readings before a turn predict nothing
+
+SENSORS = {"front": "front", "left": "left", "right": "right"}
+
+
+def predicted(angle: float, before: dict[str, float], mapped: dict) -> set[tuple]:
+    read = expectations(_Ctx(), SENSORS, angle, before, 60)  # type: ignore[arg-type]
+    found = with_map(_Ctx(), SENSORS, mapped, read, 60)  # type: ignore[arg-type]
+    return {(e.sensor, e.cm, e.open, e.slack_cm > 0) for e in found}
+
+
+def test_in_an_open_junction_the_map_predicts_the_way_the_robot_came() -> None:
+    # a left turn: the left sensor comes to look back, where it came from, 2 cells to a wall
+    junction = {"front": 130.0, "left": 100.0, "right": 100.0}
+    without = predicted(90, junction, {})
+    assert without == {("front", 30.0, True, False), ("right", 30.0, True, False)}
+    assert predicted(90, junction, {"left": (74.4, True)}) == without | {
+        ("left", 74.4, False, True)
+    }
+
+
+def test_a_far_wall_the_map_knows_replaces_an_opening_the_readings_predict() -> None:
+    # the front read 100 before a right turn: the left should read open; the map knows
+    # the wall there is 104 cm off, which is more
+    before = {"front": 100.0, "left": 9.0, "right": 100.0}
+    assert ("left", 104.4, False, True) in predicted(-90, before, {"left": (104.4, True)})
+    assert ("left", 30.0, True, False) not in predicted(-90, before, {"left": (104.4, True)})
+
+
+def test_a_wall_read_before_the_turn_predicts_better_than_the_map() -> None:
+    before = {"front": 15.0, "left": 9.0, "right": 100.0}
+    assert predicted(-90, before, {"left": (44.4, True)}) == predicted(-90, before, {})
+
+
+def test_a_near_map_wall_where_the_readings_saw_none_is_not_believed() -> None:
+    """The front read open (100 cm) where the map has a wall 44 cm off: a misread made
+    the map, or the robot is not where it believes; the readings are the fresher."""
+    before = {"front": 100.0, "left": 9.0, "right": 100.0}
+    assert predicted(-90, before, {"left": (44.4, True)}) == predicted(-90, before, {})
+
+
+def test_an_opening_the_map_knows_is_predicted_where_nothing_else_is() -> None:
+    junction = {"front": 130.0, "left": 100.0, "right": 100.0}
+    assert ("left", 30.0, True, False) in predicted(90, junction, {"left": (44.4, False)})
+    # where the readings predict an opening already, the map adds nothing
+    assert predicted(90, junction, {"front": (44.4, False)}) == predicted(90, junction, {})
+
+
+def test_a_map_wall_is_read_within_its_slack() -> None:
+    far = Expect("left", 74.4, slack_cm=3.0 + 7.44)
+    assert not far.wrong(74.4 + 12.0, 2.0) and far.wrong(74.4 + 13.0, 2.0)
+    assert far.wrong(40.0, 2.0)  # a slipped turn: the sensor reads a corner
