@@ -32,6 +32,7 @@ NEAR_CM = 3.0  # a side reading this close to the middle's distance is the wall'
 STEADY_TICKS = 6  # ... or one farther off (up to a quarter cell) that holds this long
 STEADY_CM = 1.0  # ... within this much
 FRONT_STEADY_CM = 2.0  # the front wall is trusted when its last readings agree this well
+SENSED = ("front", "left", "right")  # the sides a sensor looks to
 
 
 class DriveCells(ByOdometry):
@@ -209,9 +210,9 @@ class TurnTo(TurnInPlace):
 
     def _sight(self) -> dict[str, tuple[float, bool]]:
         """What the map says the front, left and right sensors should read after the turn."""
-        ahead = self.pose.heading + self.quarters
-        seen = {side: self.map.sight(self.pose.cell, (ahead + SIDES[side]) % 4) for side in SIDES}
-        return {side: found for side, found in seen.items() if found and side != "back"}
+        ahead, cell = self.pose.heading + self.quarters, self.pose.cell
+        sights = {side: self.map.sight(cell, (ahead + SIDES[side]) % 4) for side in SENSED}
+        return {side: seen for side, seen in sights.items() if seen is not None}
 
     def step(self) -> Status:
         if self.checked is not None:
