@@ -177,6 +177,14 @@ def r_valley(left: str, degrees: str = "75") -> str:
     return f"front: 200, left: {left}, right: {right} / {degrees}"
 
 
+SLIPPED_IN_A_DEAD_END = (
+    "front: 10, left: 9, right: 9.5 / 179.5",
+    "front: 14, left: 12, right: 12 / 30",
+)
+"""A back turn in a dead end that slipped: both side sensors read the corners (12 cm)."""
+BACK_CHECKED = cell_tree("TurnTo: {to: back, check: true, sweep_deg: 180}")
+
+
 @pytest.mark.parametrize("down_the_way", ["200", "255"])
 def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
     make_tree, make_mock, run_tree, paper_robot, down_the_way
@@ -188,16 +196,13 @@ def test_a_sweep_in_a_dead_end_passes_the_wall_the_other_sensors_deny(
     # the wall that fits both.
     robot = make_mock(
         scenario(
-            "front: 10, left: 9, right: 9.5 / 179.5",
-            "front: 14, left: 12, right: 12 / 30",
+            *SLIPPED_IN_A_DEAD_END,
             r_valley(down_the_way),  # the far wall: the left looks down the open way
             r_valley("9.5"),  # the right square to the wall the left one read
             "front: 200, left: 9.5, right: 9",
         )
     )
-    outcome = run_tree(
-        make_tree(cell_tree("TurnTo: {to: back, check: true, sweep_deg: 180}")), robot
-    )
+    outcome = run_tree(make_tree(BACK_CHECKED), robot)
     assert outcome.turns == 1
     assert sweeps(robot) == 1
     assert -heading(robot, paper_robot) > 180.0 + 30.0 + 75.0
@@ -211,16 +216,9 @@ def test_a_burst_of_nothing_in_range_does_not_deny_a_square(
     # the square fits, and the sweep ends at it rather than turning on past it.
     burst = "{after_s: [[0, 9.5], [0.35, 255], [0.85, 9.5]]}"
     robot = make_mock(
-        scenario(
-            "front: 10, left: 9, right: 9.5 / 179.5",
-            "front: 14, left: 12, right: 12 / 30",
-            r_valley(burst, "100"),
-            "front: 200, left: 9.5, right: 9",
-        )
+        scenario(*SLIPPED_IN_A_DEAD_END, r_valley(burst, "100"), "front: 200, left: 9.5, right: 9")
     )
-    outcome = run_tree(
-        make_tree(cell_tree("TurnTo: {to: back, check: true, sweep_deg: 180}")), robot
-    )
+    outcome = run_tree(make_tree(BACK_CHECKED), robot)
     assert outcome.turns == 1
     assert sweeps(robot) == 1
     assert 180.0 + 30.0 < -heading(robot, paper_robot) < 180.0 + 30.0 + 75.0
