@@ -1,0 +1,160 @@
+"""Checked turns on the mock robot: written for the survivors of a mutation run of
+behaviours/checked_turns.py (mut22 in docs/testing.md)."""
+
+from __future__ import annotations
+
+import pytest
+from mazebot.backends.mock import MockRobot
+from test_cell_checks import (
+    BEFORE,
+    COME_NORTH,
+    JUNCTION,
+    RIGHT_TURN,
+    SQUARE,
+    VALLEY,
+    cell_tree,
+    heading,
+    scenario,
+    sweeps,
+)
+
+from mazebot.kinematics import Kinematics
+from mazebot.profile import RobotProfile
+
+
+def turn_rates(robot: MockRobot, profile: RobotProfile) -> list[float]:
+    """The turn rate (deg/s, CCW positive) of every command the robot was given."""
+    kinematics = Kinematics.of(profile)
+    return [
+        round(kinematics.heading_change_deg(c.left_deg_s, c.right_deg_s), 6) for c in robot.commands
+    ]
+
+
+def test_a_completion_sweeps_for_a_wall_only_the_map_knows_at_a_third_of_the_rate(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # The left turn in the open junction fell short (the left sensor reads a corner, 20
+    # cm, where the map's wall behind is 39.4 cm off): square to a far wall for a few
+    # degrees only, it is swept at 60 / 3 deg/s; a wall read before the turn at the full
+    # 60 (a right turn short in a corner: it sweeps on clockwise). The turns back to square
+    # are at the full rate either way.
+    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    robot = make_mock(
+        scenario(
+            *COME_NORTH,
+            "front: 200, left: 20, right: 200 / 20",
+            f"front: 200, left: {valley}, right: 200 / 40",
+            "front: 200, left: 40, right: 200",
+        )
+    )
+    assert run_tree(make_tree(JUNCTION), robot).turns == 2
+    rates = turn_rates(robot, paper_robot)
+    assert rates.count(20.0) > 5 and 60.0 not in rates  # the sweep on, counter-clockwise
+    assert -60.0 in rates  # and back to square
+
+    robot = make_mock(scenario(BEFORE, "front: 16, left: 14, right: 200 / 20", VALLEY, SQUARE))
+    assert run_tree(make_tree(cell_tree("TurnTo: {to: right, check: true}")), robot).turns == 1
+    rates = turn_rates(robot, paper_robot)
+    assert rates.count(-60.0) > 5 and -20.0 not in rates  # the sweep on, clockwise
+    assert 60.0 in rates  # and back to square
+
+
+def test_a_completion_turns_in_place(make_tree, make_mock, run_tree) -> None:
+    robot = make_mock(scenario(BEFORE, "front: 16, left: 14, right: 200 / 20", VALLEY, SQUARE))
+    assert run_tree(make_tree(cell_tree("TurnTo: {to: right, check: true}")), robot).turns == 1
+    assert all(c.left_deg_s == -c.right_deg_s for c in robot.commands)
+
+
+def test_a_slip_that_only_an_opening_shows_is_completed_on_the_wall_the_map_knows(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # In the open junction the left turn fell short: the left sensor still reads about
+    # the map's wall behind (40 cm, within its slack), but the front, which should look
+    # down the open way, reads a corner (20 cm). No wall is wrong: the completion squares
+    # to the wall the map knows, the only wall predicted.
+    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    robot = make_mock(
+        scenario(
+            *COME_NORTH,
+            "front: 20, left: 40, right: 200 / 20",
+            f"front: 200, left: {valley}, right: 200 / 40",
+            "front: 200, left: 40, right: 200",
+        )
+    )
+    outcome = run_tree(make_tree(JUNCTION), robot)
+    assert outcome.turns == 2, outcome.reason
+    assert sweeps(robot, clockwise=False) == 1
+    assert heading(robot, paper_robot) + 180.0 > 105.0
+
+
+def test_a_sweep_that_finds_no_square_is_swept_once_more(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Short in a corner; the first completion sweeps its 120 degrees and the left never
+    # comes square to the wall (it slipped too): a second sweep finds it, 130 degrees on.
+    robot = make_mock(
+        scenario(
+            BEFORE,
+            "front: 16, left: 20, right: 200 / 20",
+            "front: 200, left: 30, right: 200 / 110",
+            VALLEY,
+            SQUARE,
+        )
+    )
+    assert run_tree(make_tree(cell_tree(RIGHT_TURN)), robot).turns == 1
+    assert sweeps(robot) == 2
+    assert -heading(robot, paper_robot) > 90.0 + 130.0
+
+
+def test_a_square_where_an_opening_is_predicted_but_a_wall_read_is_passed(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Short in a corner; sweeping on, the left comes square to a wall 15 cm off, but there
+    # the front, which should look down the open side, reads a wall 10 cm off all along:
+    # the square is not the one predicted, and the sweep goes on to the one that fits.
+    first = VALLEY.replace("front: 200", "front: 10")
+    robot = make_mock(
+        scenario(
+            BEFORE,
+            "front: 16, left: 20, right: 200 / 20",
+            first,
+            VALLEY,
+            "front: 200, left: 15, right: 200",
+        )
+    )
+    turn = RIGHT_TURN.replace("check: true", "check: true, sweep_deg: 180")
+    assert run_tree(make_tree(cell_tree(turn)), robot).turns == 1
+    assert sweeps(robot) == 1
+    assert -heading(robot, paper_robot) > 90.0 + 20.0 + 75.0
+
+
+def test_a_check_whose_readings_stay_split_decides_after_three_settles(
+    make_tree, make_mock, run_tree
+) -> None:
+    # After the turn the left reads nothing in range two readings in five: split, so it
+    # measures on, but no longer than 3 x settle_s (1.5 s); the median is the wall.
+    pattern = [14, 14, 255, 14, 255]
+    split = ", ".join(f"[{t / 10:.1f}, {pattern[t % 5]}]" for t in range(150))
+    robot = make_mock(scenario(BEFORE, f"front: 200, left: {{after_s: [{split}]}}, right: 200"))
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    plain = make_mock(scenario(BEFORE, "front: 200, left: 14, right: 200"))
+    assert outcome.time_s < run_tree(make_tree(cell_tree(RIGHT_TURN)), plain).time_s + 1.5
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="a bug: an angle that is no multiple of 90 has the nominal angle nan, and"
+    " `abs(off) >= 1.0` is False for nan in turn_predictions.expectations, so every sensor"
+    " is predicted to read every wall read before the turn, and the turn is 'completed'",
+)
+def test_a_turn_by_an_angle_that_is_no_quarter_turn_is_the_wheels_alone(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # TurnChecked's doc: other angles than multiples of 90 are turned by the wheels alone.
+    robot = make_mock(scenario("front: 15, left: 9, right: 200"))
+    outcome = run_tree(make_tree("trees:\n  Main:\n    TurnChecked: {angle_deg: -45}\n"), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    assert heading(robot, paper_robot) == pytest.approx(-45.0, abs=1.0)
