@@ -76,7 +76,10 @@ def expectations(
     first, then the openings: a sensor that comes to look where no wall was read within
     `within_cm` should read at least `OPEN_SHARE` of that (a turn that fell short leaves
     it on the wall it looked at before). `sensors` maps front, left, right to the robot's
-    sensor names."""
+    sensor names. An angle of nan (a turn by no multiple of 90 degrees) predicts nothing:
+    such a turn is the wheels' alone."""
+    if math.isnan(angle_deg):
+        return []
     looks = {name: look(ctx, name, role) for role, name in sensors.items()}
     found: list[Expect] = []
     for after, (heading_a, out_a, lateral) in looks.items():
