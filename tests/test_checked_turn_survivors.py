@@ -158,3 +158,87 @@ def test_a_turn_by_an_angle_that_is_no_quarter_turn_is_the_wheels_alone(
     assert outcome.turns == 1
     assert sweeps(robot) == 0
     assert heading(robot, paper_robot) == pytest.approx(-45.0, abs=1.0)
+
+
+def test_a_check_measures_for_settle_s_before_the_turn_wherever_the_clock_is(
+    make_tree, make_mock, run_tree
+) -> None:
+    # The same checked right turn at the start of a run and after a back turn of 3 s or
+    # so: it costs the same time over the unchecked turn (measuring before and after it).
+    back = "front: 15, left: 9, right: 15 / 179.5"
+    turn = ("front: 15, left: 9, right: 200 / 89.5", "front: 200, left: 14, right: 200")
+    unchecked = RIGHT_TURN.replace("check: true", "check: false")
+
+    def cost(*first: str) -> float:
+        times = []
+        for node in (RIGHT_TURN, unchecked):
+            robot = make_mock(scenario(*first, *turn))
+            nodes = ["TurnTo: {to: back}"] if first else []
+            times.append(run_tree(make_tree(cell_tree(*nodes, node)), robot).time_s)
+        return times[0] - times[1]
+
+    assert cost(back) == pytest.approx(cost(), abs=0.06)
+    assert cost() > 2 * 0.5 - 0.06
+
+
+def test_one_misread_after_the_turn_does_not_make_the_check_measure_on(
+    make_tree, make_mock, run_tree
+) -> None:
+    # One reading in ten wrong is no split: the check decides after settle_s as without it.
+    times = []
+    for left in ("14", "{after_s: [[0, 14], [0.2, 255], [0.25, 14]]}"):
+        robot = make_mock(scenario(BEFORE, f"front: 200, left: {left}, right: 200"))
+        outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+        assert sweeps(robot) == 0
+        times.append(outcome.time_s)
+    assert times[1] == pytest.approx(times[0])
+
+
+def test_a_turn_checked_whose_walls_all_go_out_of_sight_is_not_checked(
+    make_tree, make_mock, run_tree
+) -> None:
+    # A right turn with only the left wall near: after it no sensor looks at that wall,
+    # and TurnChecked does not turn back to it (undo is for TurnTo): no check, as quick as
+    # a turn with no wall near.
+    times = []
+    for left in ("9", "200"):
+        robot = make_mock(scenario(f"front: 200, left: {left}, right: 200 / 89.5", "front: 200"))
+        node = "trees:\n  Main:\n    TurnChecked: {angle_deg: -90}\n"
+        times.append(run_tree(make_tree(node), robot).time_s)
+    assert times[0] == pytest.approx(times[1])
+
+
+def test_a_turn_the_sensors_keep_finding_short_is_completed_three_times_and_no_more(
+    make_tree, make_mock, run_tree
+) -> None:
+    # After the turn the front reads a wall 16 cm off where it should look down the open
+    # side, whatever the heading: each completion falls short again, and after the third
+    # the robot drives on as square as the sensors could make it.
+    robot = make_mock(scenario(BEFORE, "front: 16, left: 14, right: 200"))
+    assert run_tree(make_tree(cell_tree(RIGHT_TURN)), robot).turns == 1
+    assert sweeps(robot) == 3
+
+
+def test_two_sweeps_that_find_no_square_leave_the_turn_to_the_wheels(
+    make_tree, make_mock, run_tree, paper_robot
+) -> None:
+    # Short in a corner, and the left never reads the wall it should (20 cm, not 14):
+    # two sweeps find no square, so the robot turns back to the wheels' quarter turn.
+    robot = make_mock(scenario(BEFORE, "front: 16, left: 20, right: 200"))
+    assert run_tree(make_tree(cell_tree(RIGHT_TURN)), robot).turns == 1
+    assert sweeps(robot) == 2
+    assert heading(robot, paper_robot) == pytest.approx(-90.0, abs=1.0)
+
+
+def test_a_turn_checked_with_walls_only_to_predict_is_checked(
+    make_tree, make_mock, run_tree
+) -> None:
+    # In a dead end every sensor comes to look at a wall after a right turn: it is checked
+    # (measured after the turn) as one with an opening to predict is.
+    times = []
+    for right in ("9", "200"):
+        before = f"front: 15, left: 9, right: {right} / 89.5"
+        robot = make_mock(scenario(before, f"front: {right}, left: 14, right: 200"))
+        node = "trees:\n  Main:\n    TurnChecked: {angle_deg: -90}\n"
+        times.append(run_tree(make_tree(node), robot).time_s)
+    assert times[0] == pytest.approx(times[1])
