@@ -143,16 +143,12 @@ def test_a_check_whose_readings_stay_split_decides_after_three_settles(
     assert outcome.time_s < run_tree(make_tree(cell_tree(RIGHT_TURN)), plain).time_s + 1.5
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a bug: an angle that is no multiple of 90 has the nominal angle nan, and"
-    " `abs(off) >= 1.0` is False for nan in turn_predictions.expectations, so every sensor"
-    " is predicted to read every wall read before the turn, and the turn is 'completed'",
-)
 def test_a_turn_by_an_angle_that_is_no_quarter_turn_is_the_wheels_alone(
     make_tree, make_mock, run_tree, paper_robot
 ) -> None:
     # TurnChecked's doc: other angles than multiples of 90 are turned by the wheels alone.
+    # (Found by mut22: the nominal angle nan failed `abs(off) >= 1.0`, so every sensor was
+    # predicted to read every wall, and the turn was 'completed'; fixed in 3c77ef9.)
     robot = make_mock(scenario("front: 15, left: 9, right: 200"))
     outcome = run_tree(make_tree("trees:\n  Main:\n    TurnChecked: {angle_deg: -45}\n"), robot)
     assert outcome.turns == 1
