@@ -238,3 +238,19 @@ def test_a_turn_checked_with_walls_only_to_predict_is_checked(
         node = "trees:\n  Main:\n    TurnChecked: {angle_deg: -90}\n"
         times.append(run_tree(make_tree(node), robot).time_s)
     assert times[0] == pytest.approx(times[1])
+
+
+def test_misreads_exactly_the_share_that_may_disagree_cost_no_time(
+    make_tree, make_mock, run_tree
+) -> None:
+    # Measuring 0.4 s before the turn takes ten readings; two of them misread (0.1 s of
+    # 255): eight agree, the 80 % that must, so it decides as soon as without them.
+    times = []
+    for front in ("15", "{after_s: [[0, 15], [0.1, 255], [0.2, 15]]}"):
+        before = f"front: {front}, left: 9, right: 200 / 89.5"
+        robot = make_mock(scenario(before, "front: 200, left: 14, right: 200"))
+        turn = RIGHT_TURN.replace("check: true", "check: true, settle_s: 0.4")
+        outcome = run_tree(make_tree(cell_tree(turn)), robot)
+        assert sweeps(robot) == 0
+        times.append(outcome.time_s)
+    assert times[1] == pytest.approx(times[0])
