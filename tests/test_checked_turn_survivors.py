@@ -254,3 +254,20 @@ def test_misreads_exactly_the_share_that_may_disagree_cost_no_time(
         assert sweeps(robot) == 0
         times.append(outcome.time_s)
     assert times[1] == pytest.approx(times[0])
+
+
+def test_a_turn_short_by_exactly_the_share_that_settles_it_is_completed_at_once(
+    make_tree, make_mock, run_tree
+) -> None:
+    # Measuring 0.45 s after the turn (ten readings), the left reads a corner (20 cm, not
+    # 14) in eight: the 80 % that settle it, so the completion starts as soon as when it
+    # reads the corner in all ten, without measuring on.
+    times = []
+    for left in ("20", "{after_s: [[0, 14], [0.2, 20]]}"):
+        robot = make_mock(scenario(BEFORE, f"front: 200, left: {left}, right: 200"))
+        turn = RIGHT_TURN.replace("check: true", "check: true, settle_s: 0.45")
+        outcome = run_tree(make_tree(cell_tree(turn)), robot)
+        assert outcome.turns == 1
+        assert sweeps(robot) == 2  # each time two sweeps find no square: the wheels have it
+        times.append(outcome.time_s)
+    assert times[1] == pytest.approx(times[0])
