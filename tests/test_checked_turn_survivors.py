@@ -271,3 +271,19 @@ def test_a_turn_short_by_exactly_the_share_that_settles_it_is_completed_at_once(
         assert sweeps(robot) == 2  # each time two sweeps find no square: the wheels have it
         times.append(outcome.time_s)
     assert times[1] == pytest.approx(times[0])
+
+
+def test_readings_split_before_the_turn_are_measured_for_three_settles_at_most(
+    make_tree, make_mock, run_tree
+) -> None:
+    # Before the turn the front reads nothing in range two readings in five: fewer than
+    # the 80 % that must agree, so it measures on, but no longer than 3 x settle_s.
+    pattern = [15, 15, 255, 15, 255]
+    split = ", ".join(f"[{t / 10:.1f}, {pattern[t % 5]}]" for t in range(150))
+    before = f"front: {{after_s: [{split}]}}, left: 9, right: 200 / 89.5"
+    robot = make_mock(scenario(before, "front: 200, left: 14, right: 200"))
+    outcome = run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert outcome.turns == 1
+    assert sweeps(robot) == 0
+    plain = make_mock(scenario(BEFORE, "front: 200, left: 14, right: 200"))
+    assert outcome.time_s < run_tree(make_tree(cell_tree(RIGHT_TURN)), plain).time_s + 1.5
