@@ -31,9 +31,9 @@ from mazebot.ports import In, Port
 from mazebot.robot import NOTHING_IN_RANGE_CM
 
 SWEEPS = 2
+"""Sweeps a completion may take: the first may slip as the turn did."""
 MAP_SWEEP_SLOWER = 3.0
 """How many times slower a completion sweeps for a wall only the map predicts."""
-"""Sweeps a completion may take: the first may slip as the turn did."""
 LAG_S = 0.08
 """How far the readings of a sweep lag its heading (s): the square it finds is turned back by
 that much of the sweep."""

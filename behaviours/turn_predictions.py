@@ -35,7 +35,7 @@ class Expect:
 
     sensor: str
     cm: float
-    lateral_cm: float = 0.0  # how far the sensor sits to the left of its line of sight
+    lateral_cm: float = 0.0  # how far right of the axle's line along its sight it sits
     open: bool = False  # no wall near was read there: the sensor should read at least `cm`
     slack_cm: float = 0.0  # how much farther off than the check's tolerance it may read
 
@@ -55,8 +55,9 @@ class Expect:
 
 def look(ctx: RunContext, sensor: str, role: str) -> tuple[float, float, float]:
     """A sensor's heading on the robot, how far out along it the sensor sits, and how far
-    to the left of the line through the axle along it (which makes its readings of a wall
-    lopsided as the robot turns)."""
+    to the right of the line through the axle along it, looking its way (which makes its
+    readings of a wall lopsided as the robot turns): the left sensor of the paper's robot,
+    2 cm ahead of the axle, sits 2 cm to the right of its line."""
     mount = ctx.mounts.get(sensor)
     if mount is None:
         return DEFAULT_HEADINGS[role], 0.0, 0.0
