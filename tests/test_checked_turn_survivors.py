@@ -287,3 +287,69 @@ def test_readings_split_before_the_turn_are_measured_for_three_settles_at_most(
     assert sweeps(robot) == 0
     plain = make_mock(scenario(BEFORE, "front: 200, left: 14, right: 200"))
     assert outcome.time_s < run_tree(make_tree(cell_tree(RIGHT_TURN)), plain).time_s + 1.5
+
+
+class KnowsTheTruth(MockRobot):
+    """A mock robot that knows what each sensor should have read (a second scenario, driven
+    by the same commands), and records each misread a node says it decided on, as the
+    simulator's referee does."""
+
+    def __init__(self, reads: MockRobot, truly: MockRobot) -> None:
+        self.__dict__.update(reads.__dict__)
+        self.truly = truly
+        self.told: list[tuple[str, float, float, str]] = []
+
+    def _command(self, left_deg_s: float, right_deg_s: float) -> None:
+        super()._command(left_deg_s, right_deg_s)
+        self.truly._command(left_deg_s, right_deg_s)
+
+    def advance(self, until_s: float) -> None:
+        super().advance(until_s)
+        self.truly.advance(until_s)
+
+    def true_distance_cm(self, sensor: str) -> float | None:
+        return self.truly.distance_cm(sensor)
+
+    def misled(self, sensor: str, read_cm: float, true_cm: float, node: str) -> None:
+        self.told.append((sensor, read_cm, true_cm, node))
+
+
+TRULY_TURNED = "front: 200, left: 15, right: 200"
+"""After the right turn in the corner: the wall that was ahead, square on the left."""
+
+
+@pytest.mark.parametrize(
+    ("tree", "node"),
+    [
+        (cell_tree(RIGHT_TURN), "TurnTo"),
+        ("trees:\n  Main:\n    TurnChecked: {angle_deg: -90}\n", "Main"),  # the tree names it
+    ],
+)
+def test_a_misread_that_makes_a_turn_short_is_reported_naming_the_check(
+    make_tree, make_mock, run_tree, tree, node
+) -> None:
+    # A right turn in a corner falls short and is completed; the completion's check reads
+    # the left at 18 cm in its first half second where truly it reads 15, square to the
+    # wall that was ahead: that reading decides the completion short, and the check tells
+    # the backend which sensor misled which node, as a referee needs to name a cause.
+    reads = make_mock(scenario(BEFORE, "front: 200, left: 40, right: 200 / 20", VALLEY, SQUARE))
+    robot = KnowsTheTruth(reads, make_mock(scenario(BEFORE, TRULY_TURNED)))
+    run_tree(make_tree(tree), robot)
+    assert ("left", 18.0, 15.0, node) in robot.told
+
+
+def test_a_misread_that_ends_a_sweep_is_reported_naming_the_check(
+    make_tree, make_mock, run_tree
+) -> None:
+    # Sweeping on after the short turn, the left's valley is truly at 15 cm all along the
+    # sweep's first 75 degrees: the sweep ends where its readings rise out of the valley,
+    # but truly it would not have: the misreads that ended it are reported.
+    reads = make_mock(scenario(BEFORE, "front: 200, left: 40, right: 200 / 20", VALLEY, SQUARE))
+    truly = make_mock(
+        scenario(
+            BEFORE, "front: 200, left: 40, right: 200 / 20", "front: 200, left: 15, right: 200"
+        )
+    )
+    robot = KnowsTheTruth(reads, truly)
+    run_tree(make_tree(cell_tree(RIGHT_TURN)), robot)
+    assert any(node == "TurnTo" and read > true for _, read, true, node in robot.told)
