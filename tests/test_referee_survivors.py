@@ -102,3 +102,36 @@ def test_the_headings_span_from_the_anchors_own_heading(
         assert verdict.time_s == pytest.approx(restart_s + 10.0)
     else:
         assert verdict is None
+
+
+def test_the_start_heading_is_in_the_span_before_the_first_sample() -> None:
+    """The start pose is the first anchor: a robot first sampled already turned 45.5
+    degrees from its start heading has spanned 45.5 degrees, and the clock restarts."""
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
+    verdict = None
+    for i in range(1, 201):  # the first sample at 0.05 s, the last at 10 s
+        verdict = referee.observe(i * 0.05, (60.0, 60.0, 45.5), 0.0)
+    assert verdict is None
+    verdict = referee.observe(10.05, (60.0, 60.0, 45.5), 0.0)
+    assert verdict is not None and verdict.outcome == "stuck"
+
+
+def test_a_run_that_ends_itself_in_a_maze_without_a_solution_is_no_solution() -> None:
+    """The goal walled off from the start: a tree that ends its own run has seen there is
+    no way on once it has entered both reachable cells, and the verdict says where."""
+    maze = corridor(3, {(2, 0)})
+    maze = replace(maze, walls=(*maze.walls, Wall(2 * CELL_CM, 0, 2 * CELL_CM, CELL_CM)))
+    referee = own_run(maze)
+    drive(referee, [(0.0, 0)])
+    verdict = referee.observe(1.5, (45.0, 15.0, 0.0), 0.0)
+    assert verdict is not None and verdict.outcome == "no_solution"
+    assert (verdict.time_s, verdict.turn) == (1.5, 0)
+    assert verdict.reason == (
+        "no_solution: saw all 2 reachable cells, no path to the goal, at 1.50 s"
+    )
+    assert verdict.details == {
+        "x_cm": 45.0,
+        "y_cm": 15.0,
+        "heading_deg": 0.0,
+        "reachable_cells": 2,
+    }
