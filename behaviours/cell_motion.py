@@ -10,6 +10,7 @@ reveal stays in the pose, and TurnTo turns it away.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterable
 
 from mazebot.behaviours.action import timeout_port
 from mazebot.behaviours.checked_turns import CHECK_PORTS, CheckedTurn, CheckSettings
@@ -32,7 +33,6 @@ NEAR_CM = 3.0  # a side reading this close to the middle's distance is the wall'
 STEADY_TICKS = 6  # ... or one farther off (up to a quarter cell) that holds this long
 STEADY_CM = 1.0  # ... within this much
 FRONT_STEADY_CM = 2.0  # the front wall is trusted when its last readings agree this well
-SENSED = ("front", "left", "right")  # the sides a sensor looks to
 
 
 class DriveCells(ByOdometry):
@@ -205,13 +205,14 @@ class TurnTo(TurnInPlace):
             turn = (self.target, self.cruise, 90.0 * self.quarters)
             settings = CheckSettings.of(self)
             self.checked = CheckedTurn(
-                self.name, self.ctx, sensors, turn, settings, undo=True, mapped=self._sight()
+                self.name, self.ctx, sensors, turn, settings, undo=True, mapped=self._sight(sensors)
             )
 
-    def _sight(self) -> dict[str, tuple[float, bool]]:
-        """What the map says the front, left and right sensors should read after the turn."""
+    def _sight(self, sides: Iterable[str]) -> dict[str, tuple[float, bool]]:
+        """What the map says the sensors of `sides` (front, left, right) should read after
+        the turn."""
         ahead, cell = self.pose.heading + self.quarters, self.pose.cell
-        sights = {side: self.map.sight(cell, (ahead + SIDES[side]) % 4) for side in SENSED}
+        sights = {side: self.map.sight(cell, (ahead + SIDES[side]) % 4) for side in sides}
         return {side: seen for side, seen in sights.items() if seen is not None}
 
     def step(self) -> Status:

@@ -110,7 +110,6 @@ class CheckedTurn:
         self.expect: Expect | None = None  # the one a completion squares up to
         self.sweep = Sweep(settings.settle_s, math.nan, 0.0, 0.0)
         self.sweep_from = self.goal = 0.0
-        self.completed = False  # the sensors found the turn short and it was completed
         self.sweeps = 0
         self.checks = 0  # completions so far
         self.undoing = False  # turning back to where the turn began, to turn again
@@ -224,7 +223,6 @@ class CheckedTurn:
         if self.checks >= CHECKS:
             return Status.SUCCESS  # as square as the sensors could make it: drive on
         self.expect = self._square_to(wrong({s: self.ctx.distance(s) for s in sensors}))
-        self.completed = True
         self.checks += 1
         self.sweeps = 0
         self._enter("sweep")
@@ -236,7 +234,7 @@ class CheckedTurn:
         is not where predicted, else the nearest read at all; without one, the wall the turn
         began square to (undoing the turn: `undoing`); without that either, a wall the map
         knows (a far one, swept slowly: an open junction)."""
-        read = [e for e in self.expects if not e.open and not e.slack_cm]
+        read = [e for e in self.expects if not e.open and not e.by_map]
         walls = [e for e in wrong if e in read] or read
         self.undoing = not walls and bool(self.walls_before)
         if walls or self.undoing:
@@ -338,7 +336,7 @@ class CheckedTurn:
     def _sweep_rate(self) -> float:
         """The sweep's turn rate: a far wall the map predicts is square for a few degrees
         only, so it is swept at a third of the rate, for as many readings."""
-        slow = self.expect is not None and self.expect.slack_cm > 0.0
+        slow = self.expect is not None and self.expect.by_map
         return self.settings.sweep_speed_deg_s / (MAP_SWEEP_SLOWER if slow else 1.0)
 
     def _sweep_sign(self) -> float:

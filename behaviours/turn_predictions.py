@@ -39,6 +39,11 @@ class Expect:
     open: bool = False  # no wall near was read there: the sensor should read at least `cm`
     slack_cm: float = 0.0  # how much farther off than the check's tolerance it may read
 
+    @property
+    def by_map(self) -> bool:
+        """A wall only the map predicts (read within a slack), not one read before the turn."""
+        return self.slack_cm > 0.0
+
     def wrong(self, reading: float, tolerance_cm: float) -> bool:
         """Whether a (median) reading after the turn says the turn did not go as planned."""
         if self.open:
