@@ -10,6 +10,7 @@ from dataclasses import replace
 import pytest
 from mazebot.backends.sim import Referee
 from mazebot.backends.sim.referee import Rules
+from test_referee_verdicts import box
 
 from mazebot.maze import Maze, Pose, Wall
 
@@ -68,17 +69,6 @@ def test_driving_through_the_start_cell_begins_a_leg_counted_from_zero() -> None
         "speed_run_cells": 2,
         "speed_run_s": 2.123457,
     }
-
-
-def box(cols: int, rows: int) -> Maze:
-    width, height = cols * CELL_CM, rows * CELL_CM
-    walls = (
-        Wall(0, 0, width, 0),
-        Wall(width, 0, width, height),
-        Wall(width, height, 0, height),
-        Wall(0, height, 0, 0),
-    )
-    return Maze("box", "", cols, rows, CELL_CM, 1.5, 15.0, walls, Pose(15, 15, 0))
 
 
 @pytest.mark.parametrize("restart_s", [0.0, 1.0])

@@ -17,6 +17,7 @@ from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import SimRobot
 from mazebot.behaviours.sweep import Sweep
 from mazebot.behaviours.turn_predictions import Expect, expectations, middles, with_map
+from test_cell_checks import sweeps
 
 from mazebot.errors import MazebotError
 from mazebot.generate import generate
@@ -330,13 +331,6 @@ def test_the_robust_tree_escapes_the_paper_maze_after_an_incomplete_turn(
 
 
 # -- checked turns in a cell: re-checked, openings, misreads
-
-
-def sweeps(robot: MockRobot) -> int:
-    """Completion sweeps: turns on to the right after the first stop."""
-    turning = [c.left_deg_s > c.right_deg_s for c in robot.commands]
-    starts = [i for i, now in enumerate(turning) if now and (i == 0 or not turning[i - 1])]
-    return len(starts) - 1
 
 
 def test_a_completion_that_falls_short_again_is_completed_again(
