@@ -1003,19 +1003,30 @@ def test_a_front_wall_half_a_cell_past_the_end_is_not_this_drives(run_cells) -> 
     assert run.robot.odometry().distance_cm == pytest.approx(30.0, abs=0.5)
 
 
+NEAR_LEFT = "SensorBelow: {sensor: left, cm: 20}"
+WAIT_NEAR_LEFT = f"{{KeepRunningUntilFailure: {{Inverter: {{{NEAR_LEFT}}}}}}}"
+
+
 @pytest.mark.parametrize(
     ("move", "after"),
-    [("DriveCells", "Visited: {side: back}"), ("TurnTo: {to: back}", "TurnCount: {equals: -2}")],
+    [
+        ("DriveCells", "Visited: {side: back}"),
+        ("TurnTo: {to: back}", "TurnCount: {equals: -2}"),
+        (f"Sequence: [{{TurnChecked: {{angle_deg: 45}}}}, {WAIT_NEAR_LEFT}]", NEAR_LEFT),
+    ],
+    ids=("DriveCells", "TurnTo", "TurnChecked"),
 )
 def test_a_finished_move_reset_by_its_parent_leaves_the_motors_alone(
     run_cells, move, after
 ) -> None:
     """A reactive fallback: before the move its second child fails, after it (the cell behind
-    entered, or the robot turned about) that child starts a drive to the wall 100 cm ahead;
+    entered, the robot turned about, or the left sensor reads near 5 s on, well after a 45
+    degree turn that then waits for it) that child starts a drive to the wall 100 cm ahead;
     the fallback then resets the move it no longer needs (py_trees: stop(INVALID)). The move
     had stopped the motors when it ended, and must not stop them again: the drive goes on."""
     drive = f"{{ReactiveSequence: [{after}, {{DriveUntil: {{below_cm: 5, speed_cm_s: 20}}}}]}}"
     hold = "{KeepRunningUntilFailure: {SensorBelow: {sensor: front, cm: 1000}}}"
     body = f"ReactiveSequence: [{{ReactiveFallback: [AtGoal, {drive}, {{{move}}}]}}, {hold}]"
-    run = run_cells(tree(body), sensors("{start_cm: 100}"), time_limit_s=12.0)
+    scenario = sensors("{start_cm: 100}", left=steps((0, 255), (5, 10)))
+    run = run_cells(tree(body), scenario, time_limit_s=12.0)
     assert run.robot.distance_cm("front") < 5.0
