@@ -881,6 +881,16 @@ def test_a_split_whose_median_is_the_threshold_is_decided_an_opening(run_cells, 
     assert kept[0].map.wall((2, 2), WEST) is False
 
 
+def test_an_even_split_is_decided_by_the_mean_of_the_two_middle_readings(run_cells, kept) -> None:
+    """Four samples, wall and open on alternate readings: 6 of each at twelve readings, no
+    2/3; the median of an even number of readings is the mean of the middle two, 5 and 40
+    cm, 22.5 cm: below the 24.4 cm threshold, a wall (the upper one alone says open)."""
+    left = steps(*[(max(0.0, 0.1 * k - 0.025), 5.0 if k % 2 == 0 else 40.0) for k in range(12)])
+    run_cells(tree("SenseWalls: {samples: 4}", "Keep"), sensors(FRONT_WALL, left, SIDE_WALL))
+    assert kept[0].time_s == pytest.approx(1.1)  # all twelve readings were taken
+    assert kept[0].map.wall((2, 2), WEST) is True
+
+
 def test_a_truth_at_the_threshold_is_an_opening_so_an_opening_read_is_no_misread(
     tmp_path, paper_robot, registry
 ) -> None:
