@@ -348,6 +348,8 @@ COME_NORTH = (
 )
 """Facing the dead end's south wall, turning back, and driving north into the junction,
 where nothing is within sight before the left turn."""
+FAR_WALL_VALLEY = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+"""The left sensor sweeping on across the wall the map knows behind, 39.4 cm off."""
 
 
 @pytest.mark.parametrize(
@@ -364,7 +366,7 @@ def test_a_turn_in_an_open_junction_is_checked_by_the_walls_the_map_knows(
     # would break; the map knows the dead end behind, walled on both sides, whose south
     # wall the left sensor should read after the turn (44.4 cm from the axle, 39.4 from
     # it). Short, it reads 20: the completion sweeps on, slowly, and squares on the wall.
-    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    valley = FAR_WALL_VALLEY
     robot = make_mock(
         scenario(
             *COME_NORTH,

@@ -8,6 +8,7 @@ from mazebot.backends.mock import MockRobot
 from test_cell_checks import (
     BEFORE,
     COME_NORTH,
+    FAR_WALL_VALLEY,
     JUNCTION,
     RIGHT_TURN,
     SQUARE,
@@ -38,7 +39,7 @@ def test_a_completion_sweeps_for_a_wall_only_the_map_knows_at_a_third_of_the_rat
     # degrees only, it is swept at 60 / 3 deg/s; a wall read before the turn at the full
     # 60 (a right turn short in a corner: it sweeps on clockwise). The turns back to square
     # are at the full rate either way.
-    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    valley = FAR_WALL_VALLEY
     robot = make_mock(
         scenario(
             *COME_NORTH,
@@ -72,7 +73,7 @@ def test_a_slip_that_only_an_opening_shows_is_completed_on_the_wall_the_map_know
     # the map's wall behind (40 cm, within its slack), but the front, which should look
     # down the open way, reads a corner (20 cm). No wall is wrong: the completion squares
     # to the wall the map knows, the only wall predicted.
-    valley = "{after_s: [[0, 46], [0.5, 41], [1.0, 40], [1.5, 41], [2.0, 46]]}"
+    valley = FAR_WALL_VALLEY
     robot = make_mock(
         scenario(
             *COME_NORTH,
