@@ -1,7 +1,8 @@
 """The causes of failures: one turn count, route turns, and the faults the simulator knows.
 
-A failure is at the route turn of its cause, the first fault (an incomplete turn, a misread
-that changed a decision), else what its outcome implies ("drift into a wall")."""
+A failure is at the route turn of its cause, the first fault not recovered from (an
+incomplete turn, a misread that changed a decision; tests/test_recovered_turns.py), else
+what its outcome implies ("drift into a wall")."""
 
 from __future__ import annotations
 

@@ -6,9 +6,10 @@ every `ultrasonic_model.update_period_s` and the referee samples every
 `Rules.sample_period_s`, both counted in steps, so a run depends only on the seed and on the
 commands at each step, never on how time was chunked.
 
-The simulator knows two faults and reports them to the referee, which names the first as a
-failure's cause: an in-place turn the body did not follow (`TurnWatch`), and a misread that
-a node says changed its decision (`misled`).
+The simulator knows two faults and reports them to the referee, which names the first not
+recovered from as a failure's cause: an in-place turn the body did not follow (`TurnWatch`;
+recovered from when the robot completed it before driving on), and a misread that a node
+says changed its decision (`misled`).
 """
 
 from __future__ import annotations
@@ -183,12 +184,11 @@ class SimRobot:
         return found
 
     def _command(self, left_deg_s: float, right_deg_s: float) -> None:
-        """Command the drive; an in-place turn that ends short is an incomplete turn."""
-        drive = self.drive
+        """Command the drive; an in-place turn that ends short is an incomplete turn, and
+        the next drive says whether it was completed."""
+        drive, angle = self.drive, self.body.body.angle
         drive.command(left_deg_s, right_deg_s)
-        short = self.turn_watch.command(
-            drive.turning, drive.turn_slipped, self.body.body.angle, drive.tachos()
-        )
+        short = self.turn_watch.command(drive.turning, drive.turn_slipped, angle, drive.tachos())
         if short is not None:
             x, y, _ = self.body.pose()
             self.referee.fault(
@@ -201,6 +201,10 @@ class SimRobot:
                 turned_deg=short.turned_deg,
                 slipped=short.slipped,
             )
+        if not drive.turning and (left_deg_s or right_deg_s):
+            recovered = self.turn_watch.drive(angle)
+            if recovered is not None:
+                self.referee.settle(INCOMPLETE_TURN, recovered)
 
     def _sense(self) -> None:
         x, y = self.body.body.position

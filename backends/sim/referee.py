@@ -26,9 +26,10 @@ It samples the robot at a fixed period of simulated time and judges:
 It follows the robot along the maze's route (`Maze.route`): progress is the highest route
 index of the route cells it has entered, and the route turn it is at is 1 + the corners
 (route cells where the direction of travel changes) before that index. The simulator
-reports faults to it (`fault`: an incomplete turn, a misread that changed a decision); a
-failure's cause is the first fault, else what its outcome implies ("drift into a wall" for a
-collision or a stuck robot). A failure is at the route turn of its cause:
+reports faults to it (`fault`: an incomplete turn, a misread that changed a decision), and
+whether the robot recovered from them (`settle`: an incomplete turn completed before the
+robot drove on); a failure's cause is the first fault not recovered from, else what its
+outcome implies ("drift into a wall" for a collision or a stuck robot). A failure is at the route turn of its cause:
 "failed at 2nd turn: incomplete turn (turned 23° of 90°, slipped), then collision (blocked by
 a wall for 1.0 s) at 12.30 s". Past the last corner it is "failed after the last (6th) turn".
 """
@@ -48,7 +49,7 @@ from mazebot.robot import Verdict
 INCOMPLETE_TURN = "incomplete turn"
 SENSOR_MISREAD = "sensor misread"
 MAX_FAULTS = 100
-"""The faults a run keeps (the first ones); the first is the cause."""
+"""The faults a run keeps (the first ones); the first not recovered from is the cause."""
 
 SUCCESS_OUTCOMES = ("escaped", "reached_goal")
 _WORDS = {"escaped": "escaped", "reached_goal": "reached the goal", "false_exit": "false exit"}
@@ -191,6 +192,12 @@ class Referee:
                 | {"what": what, **keys}
             )
 
+    def settle(self, kind: str, recovered: bool) -> None:
+        """Judge the faults of a kind not judged yet: recovered from, or not."""
+        for fault in self.faults:
+            if fault["kind"] == kind:
+                fault.setdefault("recovered", recovered)
+
     def observe(
         self, time_s: float, pose: tuple[float, float, float], wall_force_n: float
     ) -> Verdict | None:
@@ -332,11 +339,12 @@ class Referee:
         return cell
 
     def _fail(self, outcome: str, time_s: float, details: dict[str, Any], what: str) -> Verdict:
-        """A failure, explained by its cause: the first fault, else what the outcome implies."""
+        """A failure, explained by its cause: the first fault not recovered from, else what the
+        outcome implies."""
         # a tree failure's `what` is its own reason ("the tree failed at ..."), no parentheses
         ending = what if outcome == "failed" else f"{_WORDS.get(outcome, outcome)} ({what})"
-        if self.faults:
-            first = self.faults[0]
+        first = next((f for f in self.faults if not f.get("recovered")), None)
+        if first is not None:
             cause, detail, turn = first["kind"], fault_detail(first), first["route_turn"]
             story = f"{cause} ({detail}), then {ending}"
         else:

@@ -5,7 +5,9 @@ An in-place turn episode runs from the first turning wheel command (|r - l| > |r
 wheels' turn is what their tachos say through the kinematics; the body's is its true
 rotation. An episode whose wheels turned at least `Rules.turn_check_min_deg` is incomplete
 when the body turned more than `Rules.turn_tolerance_deg` less: it slipped (the motor model
-said so) or it was blocked (a wall held the body).
+said so) or it was blocked (a wall held the body). A robot that checks its turns completes
+one that fell short before it drives on: the incomplete turns since the last drive are made
+good when, at the next drive, the body has turned as far as the first of them meant to.
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ class TurnWatch:
         self.kinematics = kinematics
         self.rules = rules
         self._start: tuple[float, tuple[int, int], bool] | None = None
+        self._short_since: tuple[float, float] | None = None  # the first short turn since a
+        # drive: the body's angle at its start (rad), the wheels' turn (deg)
 
     def command(
         self, turning: bool, slipped: bool, angle_rad: float, tachos: tuple[int, int]
@@ -60,4 +64,17 @@ class TurnWatch:
         turned = body if wheels > 0 else -body
         if abs(wheels) - turned <= self.rules.turn_tolerance_deg:
             return None
+        if self._short_since is None:
+            self._short_since = (start_rad, wheels)
         return IncompleteTurn(round(wheels, 1), round(turned, 1), slipped)
+
+    def drive(self, angle_rad: float) -> bool | None:
+        """At a command that drives on (not turning): whether the incomplete turns since the
+        last drive were made good, the body having turned as far as the first of them meant
+        to, within `Rules.turn_tolerance_deg`; None if there was none."""
+        if self._short_since is None:
+            return None
+        start_rad, wheels = self._short_since
+        self._short_since = None
+        body = math.degrees(angle_rad - start_rad)
+        return abs(wheels - body) <= self.rules.turn_tolerance_deg
