@@ -217,17 +217,20 @@ def _robot(draw: ImageDraw.ImageDraw, run: Run, i: int, px: Pixels) -> None:
 
 
 def _fault(draw: ImageDraw.ImageDraw, fault: Fault, px: Pixels) -> None:
-    """A fault's marker at its place: a cross, a diamond, or a dot, as in the plot."""
+    """A fault's marker at its place: a cross, a diamond, or a dot, as in the plot (hollow
+    for one the robot recovered from)."""
     marker, colour = fault.style
     x, y = px(fault.place)
-    r = FAULT_PX
+    r, inside = FAULT_PX, "white" if fault.recovered else colour
     if marker == "X":
-        draw.line([(x - r, y - r), (x + r, y + r)], fill=colour, width=4)
-        draw.line([(x - r, y + r), (x + r, y - r)], fill=colour, width=4)
+        strokes = ((6, colour), (2, inside)) if fault.recovered else ((4, colour),)
+        for width, fill in strokes:
+            draw.line([(x - r, y - r), (x + r, y + r)], fill=fill, width=width)
+            draw.line([(x - r, y + r), (x + r, y - r)], fill=fill, width=width)
     elif marker == "D":
-        draw.polygon([(x, y - r), (x + r, y), (x, y + r), (x - r, y)], fill=colour)
+        draw.polygon([(x, y - r), (x + r, y), (x, y + r), (x - r, y)], inside, colour, 2)
     else:
-        draw.ellipse([x - r, y - r, x + r, y + r], fill=colour)
+        draw.ellipse([x - r, y - r, x + r, y + r], inside, colour, 2)
 
 
 def _dashed(

@@ -89,11 +89,17 @@ class Fault:
     t: float
     place: Point
     what: str
+    recovered: bool = False  # the robot completed the turn before it drove on
 
     @property
     def style(self) -> tuple[str, str]:
         """(matplotlib marker, colour)."""
         return FAULT_STYLES.get(self.kind, OTHER_FAULT)
+
+    @property
+    def label(self) -> str:
+        """Its legend entry: the kind, and whether the robot recovered from it."""
+        return f"{self.kind}, recovered" if self.recovered else self.kind
 
 
 @dataclass(frozen=True)
@@ -258,7 +264,8 @@ def faults(run: Run) -> list[Fault]:
             t = float(fault.get("t", 0.0))
         except (KeyError, TypeError, ValueError, AttributeError):
             continue
-        found.append(Fault(str(fault.get("kind", "fault")), t, place, str(fault.get("what", ""))))
+        kind, what = str(fault.get("kind", "fault")), str(fault.get("what", ""))
+        found.append(Fault(kind, t, place, what, fault.get("recovered") is True))
     return sorted(found, key=lambda f: f.t)
 
 
@@ -492,18 +499,20 @@ def _draw_turns(ax: Axes, run: Run) -> None:
 
 
 def _draw_faults(ax: Axes, run: Run) -> list[Artist]:
-    """Each fault where it happened, one marker a fault, one legend entry a kind."""
-    by_kind: dict[str, list[Fault]] = {}
+    """Each fault where it happened, one marker a fault, one legend entry a kind; those
+    the robot recovered from hollow."""
+    by_label: dict[str, list[Fault]] = {}
     for fault in faults(run):
-        by_kind.setdefault(fault.kind, []).append(fault)
+        by_label.setdefault(fault.label, []).append(fault)
     handles: list[Artist] = []
-    for kind, found in by_kind.items():
+    for label, found in by_label.items():
         marker, colour = found[0].style
+        face, edge = ("white", colour) if found[0].recovered else (colour, "white")
         xs, ys = [f.place[0] for f in found], [f.place[1] for f in found]
         (line,) = ax.plot(
-            xs, ys, ls="none", marker=marker, ms=9, mfc=colour, mec="white", mew=1.0, zorder=7
+            xs, ys, ls="none", marker=marker, ms=9, mfc=face, mec=edge, mew=1.5, zorder=7
         )
-        line.set_label(kind)
+        line.set_label(label)
         handles.append(line)
     return handles
 

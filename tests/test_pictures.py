@@ -261,6 +261,54 @@ def test_each_fault_has_a_marker_where_it_happened_and_a_legend_entry(fault_trac
     assert legend.count("incomplete turn") == 1 and legend.count("sensor misread") == 1
 
 
+RECOVERED = [
+    {**fault("incomplete turn", 1.5, 45.0, 15.0), "recovered": True},
+    {**fault("incomplete turn", 3.0, 75.0, 45.0, 2), "recovered": False},
+]
+"""A slipped turn the robot completed before it drove on, and one it did not."""
+
+
+@pytest.fixture
+def recovered_trace(tmp_path: Path, paper: Maze) -> Path:
+    ticks = route_ticks(paper)
+    outcome = {**escaped(ticks), "details": {"cause": "incomplete turn", "faults": RECOVERED}}
+    return write_trace(tmp_path / "recovered.jsonl", ticks, outcome)
+
+
+def test_a_fault_the_robot_recovered_from_is_a_hollow_marker_of_its_own(
+    recovered_trace: Path,
+) -> None:
+    fig = run_figure(recovered_trace)
+    labels = ("incomplete turn", "incomplete turn, recovered")
+    marks = {line.get_label(): line for line in fig.axes[0].lines if line.get_label() in labels}
+    left, recovered = marks["incomplete turn"], marks["incomplete turn, recovered"]
+    assert list(left.get_xdata()) == [75.0] and list(recovered.get_xdata()) == [45.0]  # type: ignore[arg-type]
+    colour = FAULT_STYLES["incomplete turn"][1]
+    assert (left.get_markerfacecolor(), left.get_markeredgecolor()) == (colour, "white")
+    assert (recovered.get_markerfacecolor(), recovered.get_markeredgecolor()) == ("white", colour)
+    assert left.get_marker() == recovered.get_marker()
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert sorted(t for t in legend if t in labels) == list(labels)  # once each
+
+
+def test_gif_draws_a_fault_the_robot_recovered_from_hollow(
+    recovered_trace: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "recovered.gif"
+    animate_run(recovered_trace, out, every_s=0.5)
+    px = Pixels.of(load_run(recovered_trace))
+    colour = Image.new("RGB", (1, 1), FAULT_STYLES["incomplete turn"][1]).getpixel((0, 0))
+    with Image.open(out) as gif:
+        gif.seek(gif.n_frames - 1)
+        last = gif.convert("RGB")
+    centres = [px((f["x_cm"], f["y_cm"])) for f in RECOVERED]
+    recovered, left = [(round(x), round(y)) for x, y in centres]
+    assert last.getpixel(left) == colour
+    assert last.getpixel(recovered) == (255, 255, 255)
+    edge = (recovered[0] + 5, recovered[1] + 2)  # beside an arm's white middle, 2 px out
+    assert last.getpixel(edge) == colour
+
+
 def test_a_run_without_faults_has_no_fault_markers(route_trace: Path) -> None:
     fig = run_figure(route_trace)
     assert not [line for line in fig.axes[0].lines if line.get_label() in FAULT_STYLES]
