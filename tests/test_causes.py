@@ -289,6 +289,21 @@ def test_turn_check_boundaries(wheels: int, body: float, incomplete: bool) -> No
         assert found.turned_deg == pytest.approx(body if wheels > 0 else -body, abs=0.1)
 
 
+class ThirdWheels:
+    """Kinematics where the heading change is a third of the right wheel minus the left."""
+
+    def heading_change_deg(self, left_deg: float, right_deg: float) -> float:
+        return (right_deg - left_deg) / 3.0
+
+
+def test_an_incomplete_turns_angles_are_kept_to_a_tenth_of_a_degree() -> None:
+    w = TurnWatch(ThirdWheels(), Rules())  # type: ignore[arg-type]
+    w.command(True, False, 0.0, (0, 0))
+    found = w.command(False, False, math.radians(20.0), (-137, 138))  # wheels 91.667°
+    assert found is not None
+    assert (found.target_deg, found.turned_deg) == (91.7, 20.0)
+
+
 def test_an_episode_is_judged_once_and_a_stop_without_a_turn_is_nothing() -> None:
     w = TurnWatch(HalfWheels(), Rules())  # type: ignore[arg-type]
     assert w.command(False, False, 0.0, (0, 0)) is None
