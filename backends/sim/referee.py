@@ -29,9 +29,10 @@ index of the route cells it has entered, and the route turn it is at is 1 + the 
 reports faults to it (`fault`: an incomplete turn, a misread that changed a decision), and
 whether the robot recovered from them (`settle`: an incomplete turn completed before the
 robot drove on); a failure's cause is the first fault not recovered from, else what its
-outcome implies ("drift into a wall" for a collision or a stuck robot). A failure is at the route turn of its cause:
-"failed at 2nd turn: incomplete turn (turned 23° of 90°, slipped), then collision (blocked by
-a wall for 1.0 s) at 12.30 s". Past the last corner it is "failed after the last (6th) turn".
+outcome implies ("drift into a wall" for a collision or a stuck robot). A failure is at
+the route turn of its cause: "failed at 2nd turn: incomplete turn (turned 23° of 90°,
+slipped), then collision (blocked by a wall for 1.0 s) at 12.30 s". Past the last corner it
+is "failed after the last (6th) turn".
 """
 
 from __future__ import annotations
