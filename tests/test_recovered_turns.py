@@ -12,6 +12,7 @@ import pytest
 from mazebot.backends.sim import Referee, SimRobot
 from mazebot.backends.sim.referee import INCOMPLETE_TURN, SENSOR_MISREAD, Rules
 from mazebot.backends.sim.turns import TurnWatch
+from test_causes import HalfWheels, box, turn_wheels
 
 from mazebot.maze import Maze, Pose, Wall
 from mazebot.profile import RobotProfile
@@ -21,13 +22,6 @@ from mazebot.settings import RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMEOUT = Verdict("timeout", "no result after 9 s")
-
-
-class HalfWheels:
-    """Kinematics where the heading change is half the right wheel minus the left."""
-
-    def heading_change_deg(self, left_deg: float, right_deg: float) -> float:
-        return (right_deg - left_deg) / 2.0
 
 
 def short_turn(w: TurnWatch, start_deg: float, wheels_deg: float, body_deg: float) -> None:
@@ -93,11 +87,6 @@ def test_settling_judges_each_fault_of_the_kind_once() -> None:
     assert [f.get("recovered") for f in referee.faults] == [True, None, False]
 
 
-def box() -> Maze:
-    walls = (Wall(0, 0, 120, 0), Wall(120, 0, 120, 120), Wall(120, 120, 0, 120), Wall(0, 120, 0, 0))
-    return Maze("box", "", 4, 4, 30.0, 1.5, 15.0, walls, Pose(15, 15, 0))
-
-
 def ending(faults: list[tuple[str, bool | None]]) -> Verdict:
     """A timeout after these faults, each settled (True, False) or not (None)."""
     referee = Referee(box(), (60.0, 60.0, 0.0))
@@ -154,7 +143,7 @@ def test_the_simulator_settles_a_slipped_turn_at_the_next_drive(
     paper_robot: RobotProfile, completed: bool, recovered: bool
 ) -> None:
     robot = open_field(paper_robot, slips=True)
-    turn_wheels(robot, 90.0)
+    turn_wheels(robot, 90.0, paper_robot)
     [fault] = robot.referee.faults
     assert fault["slipped"] is True and "recovered" not in fault
     robot.drive.model = replace(robot.drive.model, turn_slip_probability=0.0)  # grips again
@@ -164,15 +153,6 @@ def test_the_simulator_settles_a_slipped_turn_at_the_next_drive(
     assert "recovered" not in fault  # a stop is not a drive
     robot.set_wheel_speeds(200, 200)
     assert fault["recovered"] is recovered
-
-
-def turn_wheels(robot: SimRobot, degrees: float) -> None:
-    """Turn in place left until the wheels say `degrees`, then stop."""
-    kinematics = robot.turn_watch.kinematics
-    robot.set_wheel_speeds(-200, 200)
-    while kinematics.heading_change_deg(*robot.wheel_positions()) < degrees:
-        robot.advance(robot.now() + 0.05)
-    robot.stop()
 
 
 def test_a_flood_fill_run_is_failed_at_the_slip_it_did_not_complete() -> None:
