@@ -12,9 +12,10 @@ import pytest
 from mazebot.backends.sim import Referee, SimRobot
 from mazebot.backends.sim.referee import INCOMPLETE_TURN, SENSOR_MISREAD, Rules
 from mazebot.backends.sim.turns import TurnWatch
-from test_causes import HalfWheels, box, turn_wheels
+from test_causes import HalfWheels, turn_wheels
+from test_referee_verdicts import box
 
-from mazebot.maze import Maze, Pose, Wall
+from mazebot.maze import Pose
 from mazebot.profile import RobotProfile
 from mazebot.robot import Verdict
 from mazebot.session import run
@@ -78,7 +79,7 @@ def test_short_turns_one_after_another_are_judged_by_the_first() -> None:
 
 
 def test_settling_judges_each_fault_of_the_kind_once() -> None:
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     referee.fault(INCOMPLETE_TURN, 0.05, 60.0, 60.0, "first")
     referee.fault(SENSOR_MISREAD, 0.10, 60.0, 60.0, "misread")
     referee.settle(INCOMPLETE_TURN, True)
@@ -89,7 +90,7 @@ def test_settling_judges_each_fault_of_the_kind_once() -> None:
 
 def ending(faults: list[tuple[str, bool | None]]) -> Verdict:
     """A timeout after these faults, each settled (True, False) or not (None)."""
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     for i, (kind, recovered) in enumerate(faults):
         referee.fault(kind, 0.05 * (i + 1), 60.0, 60.0, f"fault {i}")
         if recovered is not None:
@@ -125,8 +126,7 @@ def test_a_failure_whose_faults_were_all_recovered_from_is_its_outcomes() -> Non
 def open_field(profile: RobotProfile, slips: bool) -> SimRobot:
     """A robot in the middle of a large empty box, its turns slipping or not."""
     model = replace(profile.motor_model, turn_slip_probability=1.0 if slips else 0.0)
-    walls = (Wall(0, 0, 300, 0), Wall(300, 0, 300, 300), Wall(300, 300, 0, 300), Wall(0, 300, 0, 0))
-    maze = Maze("field", "", 10, 10, 30.0, 1.5, 15.0, walls, Pose(150, 150, 0))
+    maze = replace(box(10, 10), start=Pose(150, 150, 0))
     return SimRobot(replace(profile, motor_model=model), maze)
 
 

@@ -13,8 +13,8 @@ from mazebot.behaviours.sweep import PLATEAU, Sweep
 
 
 class OneTick(Sweep):
-    """A sweep whose medians are the readings given (with a window of 0.01 s, each at the
-    heading given)."""
+    """A sweep whose medians are the readings given (each at the heading given when the
+    window is shorter than the time between them)."""
 
     def median(self, now: float, reading: float) -> float | None:
         return reading

@@ -41,8 +41,9 @@ class TurnWatch:
         self.kinematics = kinematics
         self.rules = rules
         self._start: tuple[float, tuple[int, int], bool] | None = None
-        self._short_since: tuple[float, float] | None = None  # the first short turn since a
-        # drive: the body's angle at its start (rad), the wheels' turn (deg)
+        # the first short turn since the last drive: the body's angle at its start (rad)
+        # and the wheels' turn (deg)
+        self._short_since: tuple[float, float] | None = None
 
     def command(
         self, turning: bool, slipped: bool, angle_rad: float, tachos: tuple[int, int]
