@@ -18,6 +18,7 @@ from mazebot.backends.mock import MockRobot
 from mazebot.backends.sim import Referee, SimRobot
 from mazebot.backends.sim.referee import Rules, fault_detail, route_corners, turn_phrase
 from mazebot.backends.sim.turns import TurnWatch
+from test_referee_verdicts import box
 
 from mazebot.blackboard import RunBlackboard
 from mazebot.context import RunContext
@@ -562,13 +563,8 @@ def test_an_interrupted_run_is_not_judged(make_tree, make_mock, run_tree) -> Non
 # -- the referee's causes, fed directly
 
 
-def box() -> Maze:
-    walls = (Wall(0, 0, 120, 0), Wall(120, 0, 120, 120), Wall(120, 120, 0, 120), Wall(0, 120, 0, 0))
-    return Maze("box", "", 4, 4, 30.0, 1.5, 15.0, walls, Pose(15, 15, 0))
-
-
 def test_a_stuck_robot_without_a_fault_drifted_into_a_wall() -> None:
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     verdict = None
     for i in range(201):
         verdict = referee.observe(i * 0.05, (60.0, 60.0, 0.0), 0.0)
@@ -581,7 +577,7 @@ def test_a_stuck_robot_without_a_fault_drifted_into_a_wall() -> None:
 
 
 def test_a_loop_without_a_fault_is_its_own_cause() -> None:
-    maze = box()
+    maze = box(4, 4)
     referee = Referee(maze, centre(maze, (0, 0)))
     verdict = None
     for i in range(8):
@@ -614,17 +610,17 @@ def test_the_first_fault_is_the_cause_and_its_route_turn_the_failures() -> None:
 
 
 def test_a_run_keeps_its_first_hundred_faults() -> None:
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     for i in range(101):
         referee.fault("sensor misread", i * 0.05, 60.0, 60.0, f"fault {i}")
     assert len(referee.faults) == 100 and referee.faults[-1]["what"] == "fault 99"
 
 
 def test_a_success_ending_is_judged_as_the_tree_ending_the_run() -> None:
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     verdict = referee.judge_ending(Verdict("escaped", "the tree succeeded"), 2.0, (150, 60, 0))
     assert (verdict.outcome, verdict.reason, verdict.turn) == ("escaped", "escaped at 2.00 s", 0)
-    inside = Referee(box(), (60.0, 60.0, 0.0))
+    inside = Referee(box(4, 4), (60.0, 60.0, 0.0))
     verdict = inside.judge_ending(Verdict("escaped", "the tree succeeded"), 2.0, (60, 60, 0))
     assert verdict.outcome == "false_exit"
 
@@ -652,7 +648,7 @@ def test_a_faults_detail_is_its_what_with_the_last_parenthesis_after_a_comma(
 
 
 def test_a_fault_is_recorded_where_and_when_it_happened_to_the_hundredth() -> None:
-    referee = Referee(box(), (60.0, 60.0, 0.0))
+    referee = Referee(box(4, 4), (60.0, 60.0, 0.0))
     referee.fault("incomplete turn", 1.23456789, 61.23456, 59.87654, "short", slipped=True)
     assert referee.faults == [
         {
