@@ -514,8 +514,15 @@ def _add_backend_options(parser: argparse.ArgumentParser) -> None:
         "--address",
         type=_address,
         metavar="HOST",
-        help="host of the EV3 reached over RPyC, HOST or HOST:PORT, e.g. ev3dev.local "
+        help="host of the EV3 to drive, HOST or HOST:PORT, e.g. ev3dev.local "
         "(default: none, the EV3 devices of this machine)",
+    )
+    parser.add_argument(
+        "--link",
+        choices=("agent", "rpyc"),
+        default="agent",
+        help="how to reach the EV3 at --address: the brick agent (backends/ev3/agent.py, "
+        "port 18813) or an RPyC classic server (port 18812) (default: agent)",
     )
 
 
@@ -642,6 +649,7 @@ def _settings(args: argparse.Namespace) -> RunSettings:
         seed=args.seed,
         preset=args.preset,
         address=args.address,
+        link=args.link,
         overrides=_overrides(args.set),
         model=parse_model_overrides(args.model),
         tick_s=args.tick_s,

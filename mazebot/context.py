@@ -88,8 +88,10 @@ class RunContext:
         self.robot.set_wheel_speeds(*self.command)
 
     def stop(self) -> None:
+        """Wheel speeds 0: a remote backend sends them with the tick's one exchange, and
+        brakes (the runner's own `Robot.stop` at the end is sent at once)."""
         self.command = (0.0, 0.0)
-        self.robot.stop()
+        self.robot.set_wheel_speeds(0.0, 0.0)
 
     def odometry(self) -> tuple[float, float]:
         """The wheels' tacho counts, in degrees."""

@@ -42,7 +42,9 @@ def success_reason(outcome: str, turns: int, time_s: float) -> str:
 class Outcome:
     """`turns` counts the tree's Turn actions that succeeded, the one count every reason
     gives. `failed_at_turn` is the route turn of a failure's cause (a referee's); what the
-    referee found (cause, faults, the models' slips and misreads) is in `details`."""
+    referee found (cause, faults, the models' slips and misreads) is in `details`.
+    `overruns` counts the ticks that took longer than their period (on hardware: the link
+    or the tree too slow for --tick-s)."""
 
     outcome: str  # escaped, reached_goal, failed, collision, stuck, loop, timeout, ...
     reason: str
@@ -53,6 +55,7 @@ class Outcome:
     judged_by: str  # tree, referee or runner
     failed_at_turn: int | None = None
     details: dict[str, Any] = field(default_factory=dict)
+    overruns: int = 0
 
     @property
     def exit_code(self) -> int:

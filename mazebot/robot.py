@@ -45,13 +45,14 @@ class Robot(Protocol):
         """A node decided on a misread; a referee may name it as a cause."""
 
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
-        """Command both wheels, in degrees per second (positive drives forward)."""
+        """Command both wheels, in degrees per second (positive drives forward); 0 and 0
+        stops them. A remote backend may send the tick's last command at `advance`."""
 
     def wheel_positions(self) -> tuple[float, float]:
         """Tacho counts of the left and right wheels, in degrees."""
 
     def stop(self) -> None:
-        """Stop both motors now."""
+        """Stop both motors now, remote or not: the runner's stop when a run ends."""
 
     def now(self) -> float:
         """The backend's clock, in seconds."""
@@ -95,9 +96,10 @@ class BackendOptions:
     scenario: str | None = None  # script file, for the mock
     seed: int = 0
     preset: str | None = None  # a named set of model overrides from the robot profile
-    address: str | None = None  # host of an EV3 reached over RPyC
+    address: str | None = None  # host of an EV3 reached over a link
     cell_cm: float | None = None  # the maze's cell size, overriding its own (or the contest's)
     ends_own_run: bool = False  # the tree's success ends the run, not reaching the goal
+    link: str = "agent"  # how the EV3 at `address` is reached: its agent, or RPyC
 
 
 class BackendFactory(Protocol):

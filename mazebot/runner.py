@@ -16,7 +16,7 @@ import math
 import signal
 import threading
 import traceback
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager, suppress
 from typing import Any
 
@@ -52,6 +52,7 @@ class Runner:
         trace: TraceWriter | None = None,
         header: dict[str, Any] | None = None,
         mounts: Mapping[str, SensorMount] | None = None,
+        warn: Callable[[str], None] | None = None,
     ) -> None:
         if not (math.isfinite(tick_s) and tick_s > 0):
             raise ValueError(f"tick_s must be a finite number greater than 0, got {tick_s!r}")
@@ -63,6 +64,7 @@ class Runner:
         self.time_limit_s = time_limit_s
         self.trace = trace
         self.header = header or {}
+        self.warn = warn
         self.blackboard = RunBlackboard(tree.keys, tree.source.blackboard)
         self.ctx = RunContext(robot, kinematics, self.blackboard, mounts)
         self.maps = MapWriter(self.blackboard, trace) if trace else None
@@ -79,6 +81,7 @@ class Runner:
         self._cut_short = False  # a KeyboardInterrupt raised by this runner is on its way
         self._start = 0.0
         self._ticks = 0
+        self._overruns = 0
         self._distance = 0.0
 
     def run(self) -> Outcome:
@@ -130,7 +133,21 @@ class Runner:
                 verdict, judged_by = ending
                 return self._outcome(verdict, judged_by, elapsed)
             deadline += self.tick_s
+            self._count_overrun(robot.now() - deadline)
             robot.advance(deadline)
+
+    def _count_overrun(self, late_s: float) -> None:
+        """A tick that ended past the next one's start overran its period: counted, and
+        told once."""
+        if late_s <= 0:
+            return
+        self._overruns += 1
+        if self._overruns == 1 and self.warn is not None:
+            self.warn(
+                f"tick {self._ticks} overran its {self.tick_s:g} s period by "
+                f"{late_s * 1000:.0f} ms (the link or the tree is slower than --tick-s); "
+                "the run goes on, and the outcome counts the ticks that overran"
+            )
 
     def _outcome(self, verdict: Verdict, judged_by: str, elapsed: float) -> Outcome:
         """The outcome of a verdict; a referee's success is told with the tree's turns."""
@@ -149,6 +166,7 @@ class Runner:
             judged_by,
             None if success else verdict.turn or None,
             verdict.details,
+            self._overruns,
         )
 
     def _cut_short_outcome(self, interrupt: KeyboardInterrupt) -> Outcome:
@@ -268,6 +286,9 @@ class Runner:
         pose = self.robot.pose()
         if pose is not None:
             record["pose"] = list(pose)
+        io_s = getattr(self.robot, "io_s", None)  # a link's backend: the tick's exchange
+        if io_s is not None:
+            record["io_ms"] = round(io_s * 1000, 2)
         tip = self.tree.root.tip()
         if tip is not None:
             record["active"] = tip.name

@@ -70,6 +70,7 @@ def backend_options(settings: RunSettings, profile: RobotProfile) -> BackendOpti
         None,
         settings.address,
         settings.cell_cm,
+        link=settings.link,
     )
 
 
@@ -110,6 +111,7 @@ def run(
                 trace=trace,
                 header=header,
                 mounts=profile.sensors,
+                warn=warn,
             )
             outcome = runner.run()
         finally:

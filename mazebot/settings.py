@@ -21,6 +21,7 @@ class RunSettings:
     seed: int = 0
     preset: str | None = None
     address: str | None = None
+    link: str = "agent"  # --link: the brick agent, or RPyC
     overrides: dict[str, Any] = field(default_factory=dict)
     model: dict[str, float] = field(default_factory=dict)  # --model: section.field -> number
     tick_s: float = 0.05

@@ -37,6 +37,11 @@ ROOT = Path(__file__).resolve().parent.parent
             ["--generated", "2", "--no-classic", "--size", "6x6", "--braid-pct", "30"],
             {"agreement %": ">= 95"},
         ),
+        (  # the emulated brick in real time: a few ticks check that it works
+            "ev3_io.py",
+            ["--ticks", "10", "--tick-s", "0.02"],
+            {"agent round trips/tick": "<= 1"},
+        ),
         (
             "exit_mazes.py",
             ["--mazes", "1", "--size", "6x6"],

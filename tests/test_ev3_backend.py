@@ -1,9 +1,10 @@
 """The EV3 backend on the real python-ev3dev2, against an emulated sysfs.
 
-Each check runs twice: with ev3dev2 imported here (as on the brick), and with the ev3dev2 of
-a stock `rpyc_classic` server on 127.0.0.1, reached over a real RPyC connection. Both point
-ev3dev2 at a `FakeBrick`: /sys/class/tacho-motor and /sys/class/lego-sensor laid out in a
-temporary directory, with the kernel's part played between the robot's calls. The robot's
+Each check runs three times: with ev3dev2 imported here (the local mode), with the brick
+agent (backends/ev3/agent.py) in a process of its own on 127.0.0.1, and with the ev3dev2 of
+a stock `rpyc_classic` server there, reached over a real RPyC connection. All point ev3dev2
+at a `FakeBrick`: /sys/class/tacho-motor and /sys/class/lego-sensor laid out in a temporary
+directory, with the kernel's part played while the robot sleeps between ticks. The robot's
 clock is a `VirtualTime`: a run takes the same ticks on any machine, however busy.
 """
 
@@ -21,10 +22,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import mazebot.backends.ev3.channel as ev3_channel
 import mazebot.backends.ev3.robot as ev3_robot
 import pytest
 import rpyc
 from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
+from mazebot.backends.sim.brick import Sysfs, take
 
 from mazebot.errors import MazebotError
 from mazebot.kinematics import Kinematics
@@ -33,10 +36,9 @@ from mazebot.robot import BackendOptions, Robot, Verdict
 
 ROOT = Path(__file__).resolve().parent.parent
 HILL_CLIMB = ROOT / "trees" / "hill_climb.yaml"
+AGENT = ROOT / "backends" / "ev3" / "agent.py"
 FAST = {"speed_cm_s": 50, "turn_speed_deg_s": 480, "turn_deg": 10, "backoff_cm": 0.5}
 FAST |= {"open_for_s": 0.05, "clear_cm": 0.5}  # the paper's tree at a test's pace
-COMMANDS = "run-forever run-to-abs-pos run-to-rel-pos run-timed run-direct stop reset"
-US_MODES = "US-DIST-CM US-DIST-IN US-LISTEN US-SI-CM US-SI-IN"
 SERVER_PYTHON = os.environ.get("MAZEBOT_EV3_SERVER_PYTHON", sys.executable)
 """The Python of the test servers: point it at one like the brick's (3.7, rpyc 6.0.0)."""
 
@@ -51,19 +53,27 @@ class VirtualTime:
     def __init__(self, start_s: float = 1000.0) -> None:
         self.now_s = start_s
         self.sleeps: list[float] = []  # every sleep the robot asked for
+        self.while_asleep: list[Callable[[], None]] = []  # the kernel's turn, for one
 
     def monotonic(self) -> float:
         return self.now_s
 
     def sleep(self, seconds: float) -> None:
+        """The kernel takes its turn as the sleep starts (what was written before it) and
+        as it ends (the motors moved meanwhile, the sensors read anew)."""
         self.sleeps.append(seconds)
+        for turn in self.while_asleep:
+            turn()
         self.now_s += seconds
+        for turn in self.while_asleep:
+            turn()
 
 
 def use_virtual_time(monkeypatch: pytest.MonkeyPatch) -> VirtualTime:
     """Give the EV3 backend a VirtualTime instead of the wall clock and real sleeps."""
     clock = VirtualTime()
     monkeypatch.setattr(ev3_robot, "time", clock)
+    monkeypatch.setattr(ev3_channel, "time", clock)  # the local mode's wait for the readings
     return clock
 
 
@@ -92,7 +102,8 @@ class FakeSensor:
 
 
 class FakeBrick:
-    """The sysfs of an EV3 in a directory, and the kernel that serves it.
+    """The sysfs of an EV3 in a directory (laid out by the emulated brick's `Sysfs`, which
+    numbers the devices as they come), and the kernel that serves it.
 
     ev3dev2 keeps each attribute file open and writes at its start without truncating: on
     sysfs a write is a message, in a plain file it would leave the tail of a longer value.
@@ -108,7 +119,7 @@ class FakeBrick:
         self.motors: dict[str, FakeMotor] = {}
         self.sensors: dict[str, FakeSensor] = {}
         self.world: Callable[[FakeBrick], dict[str, float]] | None = None
-        self._numbers: dict[str, int] = {}  # the kernel numbers devices as they come
+        self.sysfs = Sysfs(root)
         self._last_s = clock()
 
     @classmethod
@@ -125,23 +136,14 @@ class FakeBrick:
     def add_motor(
         self, port: str, driver: str = "lego-ev3-l-motor", max_speed: int = 1050
     ) -> FakeMotor:
-        path = self._device("tacho-motor", "motor", port, driver)
-        read_only = {"count_per_rot": 360, "max_speed": max_speed, "speed": 0, "state": ""}
-        read_only |= {"commands": COMMANDS, "stop_actions": "coast brake hold"}
-        writable = {"position": 0, "speed_sp": 0, "stop_action": "coast", "polarity": "normal"}
-        self._attributes(path, read_only, 0o644)
-        self._attributes(path, writable, 0o664)
-        self._attributes(path, {"command": ""}, 0o620)  # write-only, as on the brick
+        path = self.sysfs.add_motor(port, driver, max_speed)  # command is write-only, as there
         self.motors[port] = FakeMotor(path, max_speed)
         return self.motors[port]
 
     def add_sensor(
         self, port: str, cm: float = 100.0, driver: str = "lego-ev3-us", mode: str = "US-DIST-CM"
     ) -> FakeSensor:
-        path = self._device("lego-sensor", "sensor", port, driver)
-        read_only = {"decimals": 1, "num_values": 1, "units": "cm", "modes": US_MODES}
-        self._attributes(path, {**read_only, "value0": round(cm * 10)}, 0o644)
-        self._attributes(path, {"mode": mode}, 0o664)
+        path = self.sysfs.add_sensor(port, round(cm * 10), driver, mode)
         self.sensors[port] = FakeSensor(path, cm)
         return self.sensors[port]
 
@@ -161,12 +163,12 @@ class FakeBrick:
         for motor in self.motors.values():
             if motor.running:
                 motor.position += motor.speed_sp * dt
-            if speed := _take(motor.path / "speed_sp"):
+            if speed := take(motor.path / "speed_sp"):
                 motor.speed_sp = int(speed)
                 assert abs(motor.speed_sp) <= motor.max_speed  # the driver's EINVAL
-            if action := _take(motor.path / "stop_action"):
+            if action := take(motor.path / "stop_action"):
                 motor.stop_action = action
-            if command := _take(motor.path / "command"):
+            if command := take(motor.path / "command"):
                 motor.commands.append(command)
                 motor.running = command == "run-forever"
             (motor.path / "position").write_text(str(round(motor.position)))
@@ -175,27 +177,6 @@ class FakeBrick:
             cm = readings.get(port, sensor.cm)
             in_cm = (sensor.path / "mode").read_text() == "US-DIST-CM"
             (sensor.path / "value0").write_text(str(round(cm * 10) if in_cm else 0))
-
-    def _device(self, kind: str, prefix: str, port: str, driver: str) -> Path:
-        self._numbers[kind] = number = self._numbers.get(kind, -1) + 1
-        path = self.root / kind / f"{prefix}{number}"
-        path.mkdir(parents=True)
-        self._attributes(path, {"address": f"ev3-ports:{port}", "driver_name": driver}, 0o644)
-        return path
-
-    @staticmethod
-    def _attributes(path: Path, values: dict[str, object], mode: int) -> None:
-        """Files whose group bits tell ev3dev2 how to open them, as sysfs modes do."""
-        for name, value in values.items():
-            (path / name).write_text(str(value))
-            (path / name).chmod(mode)
-
-
-def _take(path: Path) -> str:
-    """What was written to an attribute since the last step; the file is left empty."""
-    text = path.read_text()
-    path.write_text("")
-    return text
 
 
 class Stepped:
@@ -268,7 +249,15 @@ def rpyc_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[int]:
     server.wait(60)
 
 
-@pytest.fixture(params=["local", "rpyc"])
+def start_agent(
+    root: Path, log: Path, python: str = SERVER_PYTHON
+) -> tuple[subprocess.Popen[bytes], int]:
+    """The brick agent on 127.0.0.1, a free port, its ev3dev2 on the sysfs at `root`."""
+    command = [python, str(AGENT), "--host", "127.0.0.1", "--port", "0"]
+    return start_server([*command, "--sys-class", str(root)], log)
+
+
+@pytest.fixture(params=["local", "agent", "rpyc"])
 def mode(request: pytest.FixtureRequest) -> str:
     return str(request.param)
 
@@ -283,13 +272,23 @@ def brick(
 ) -> FakeBrick:
     """The paper's brick, where this test's ev3dev2 looks for devices."""
     brick = FakeBrick.paper(tmp_path / "class", virtual_time.monotonic)
+    virtual_time.while_asleep.append(brick.step)
     if mode == "local":
         import ev3dev2
 
         monkeypatch.setattr(ev3dev2.Device, "DEVICE_ROOT_PATH", str(brick.root))
-    else:
+    elif mode == "rpyc":
         point_server_at(request.getfixturevalue("rpyc_server"), brick.root)
     return brick
+
+
+@pytest.fixture
+def agent_port(brick: FakeBrick, tmp_path: Path) -> Iterator[int]:
+    """A brick agent of this test's own, on the test's brick."""
+    agent, port = start_agent(brick.root, tmp_path / "agent.log")
+    yield port
+    agent.terminate()
+    agent.wait(60)
 
 
 @pytest.fixture
@@ -301,9 +300,10 @@ def connect(
 
     def make(profile: RobotProfile = paper_robot) -> Ev3Robot:
         address = None
-        if mode == "rpyc":
-            address = f"127.0.0.1:{request.getfixturevalue('rpyc_server')}"
-        robot = Ev3Backend(BackendOptions(profile, address=address))
+        if mode != "local":
+            server = "rpyc_server" if mode == "rpyc" else "agent_port"
+            address = f"127.0.0.1:{request.getfixturevalue(server)}"
+        robot = Ev3Backend(BackendOptions(profile, address=address, link=mode))
         made.append(robot)
         brick.step()
         return robot
@@ -311,6 +311,12 @@ def connect(
     yield make
     for robot in made:
         robot.close()
+
+
+def tick(robot: Ev3Robot) -> None:
+    """The end of a tick: the robot sleeps (the kernel takes its turn), then exchanges the
+    tick's command for the readings."""
+    robot.advance(robot.now() + 0.05)
 
 
 # -- finding the devices
@@ -387,24 +393,27 @@ def test_wheel_speeds_go_to_the_right_motors_as_speed_sp_and_run_forever(
 ) -> None:
     robot = connect()
     robot.set_wheel_speeds(-120.4, 250.0)
-    assert (brick.read("outB", "speed_sp"), brick.read("outB", "command")) == (
-        "-120",
-        "run-forever",
-    )
-    assert (brick.read("outC", "speed_sp"), brick.read("outC", "command")) == ("250", "run-forever")
-    brick.step()
+    tick(robot)  # the kernel has taken what was written, while the robot slept
+    left, right = brick.motors["outB"], brick.motors["outC"]
+    assert (left.speed_sp, left.commands[-1]) == (-120, "run-forever")
+    assert (right.speed_sp, right.commands[-1]) == (250, "run-forever")
+    written = len(left.commands)
     robot.set_wheel_speeds(-120.2, 250.0)  # the same speed_sp: nothing to send
-    assert brick.read("outB", "command") == ""
+    tick(robot)
+    assert len(left.commands) == written and left.running
 
 
 def test_wheel_speeds_are_clamped_to_the_profile_and_the_motor(
     connect: Callable[..., Ev3Robot], brick: FakeBrick, paper_robot: RobotProfile
 ) -> None:
-    connect().set_wheel_speeds(5000.0, -5000.0)
+    fast = connect()
+    fast.set_wheel_speeds(5000.0, -5000.0)
+    tick(fast)
     brick.step()
     assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (1050, -1050)
     slow = connect(replace(paper_robot, max_wheel_speed_deg_s=600.0))
     slow.set_wheel_speeds(-700.0, 599.6)
+    tick(slow)
     brick.step()
     assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (-600, 600)
     with pytest.raises(MazebotError, match="finite"):
@@ -418,15 +427,17 @@ def test_wheel_positions_are_tacho_degrees_from_the_start(
     brick.step()
     robot = connect()
     brick.motors["outB"].position, brick.motors["outC"].position = 460.0, -750.0
-    brick.step()
+    brick.step()  # the kernel's turn: then a tick's exchange reads it, in every mode
+    tick(robot)
     assert robot.wheel_positions() == (360.0, -720.0)
 
 
 def test_stop_brakes_both_motors(connect: Callable[..., Ev3Robot], brick: FakeBrick) -> None:
     robot = connect()
     robot.set_wheel_speeds(300.0, 300.0)
+    tick(robot)
     brick.step()
-    robot.stop()
+    robot.stop()  # at once, not at the end of the tick
     for port in ("outB", "outC"):
         assert (brick.read(port, "command"), brick.read(port, "stop_action")) == ("stop", "brake")
 
@@ -439,7 +450,8 @@ def test_distances_are_value0_in_tenths_of_a_cm(
 ) -> None:
     robot = connect()
     brick.sensors["in1"].cm, brick.sensors["in2"].cm = 12.3, 255.0  # 123 and 2550
-    brick.step()
+    brick.step()  # the kernel's turn: then a tick's exchange reads it, in every mode
+    tick(robot)
     assert (robot.distance_cm("front"), robot.distance_cm("left")) == (12.3, 255.0)
     with pytest.raises(MazebotError, match="unknown sensor 'back'"):
         robot.distance_cm("back")
@@ -448,7 +460,8 @@ def test_distances_are_value0_in_tenths_of_a_cm(
 def test_a_bad_reading_is_a_clear_error(connect: Callable[..., Ev3Robot], brick: FakeBrick) -> None:
     robot = connect()
     brick.sensors["in3"].cm = 300.0
-    brick.step()
+    brick.step()  # the kernel's turn: then a tick's exchange reads it, in every mode
+    tick(robot)
     with pytest.raises(MazebotError, match=r"sensor 'right' gave 300\.0 cm; a reading must be"):
         robot.distance_cm("right")
 
@@ -459,7 +472,7 @@ def test_an_unplugged_sensor_is_a_clear_error(
     robot = connect()
     brick.unplug("in2")
     with pytest.raises(MazebotError, match=r"reading sensor 'left' on in2: .* no longer connected"):
-        robot.distance_cm("left")
+        tick(robot)
 
 
 # -- time
@@ -524,7 +537,8 @@ def test_every_other_ending_stops_the_motors_too(
         limit_s = 0.15 if ending == "timeout" else 5.0
         outcome = run_tree(tree, robot, tick_s=0.02, time_limit_s=limit_s)
         assert outcome.outcome == {"timeout": "timeout", "SIGTERM": "interrupted"}[ending]
-    assert brick.motors["outB"].commands[-3:] == ["run-forever", "stop", "stop"]  # then halt
+    # the runner's stop goes at once; the halted tree's zero speeds are what the motors do
+    assert brick.motors["outB"].commands[-2:] == ["run-forever", "stop"]
     assert braked(brick)
 
 

@@ -2,9 +2,11 @@
 emulated sysfs (test_ev3_backend's FakeBrick and virtual clock), with ev3dev2 imported
 here as on the brick.
 
-The backend drops a speed command equal to the last one sent (each costs two sysfs writes
-a tick); a stop must clear that memory, or the next identical command after a stop would
-be dropped and the robot would stay still while the tree believes it drives.
+A tick's command goes to the brick with the tick's one exchange, at `advance`: the last
+one the tree gave. The backend drops a command equal to the one the motors run (each costs
+two sysfs writes); a stop must clear that memory, or the next identical command after a
+stop would be dropped and the robot would stay still while the tree believes it drives.
+Wheel speeds 0 and 0 brake, as `stop` does; `stop` itself is sent at once.
 """
 
 from __future__ import annotations
@@ -42,18 +44,41 @@ def robot(brick: FakeBrick, paper_robot: RobotProfile) -> Iterator[Ev3Robot]:
     made.close()
 
 
+def tick(robot: Ev3Robot) -> None:
+    """The end of a tick: the robot sends its command with the exchange."""
+    robot.advance(robot.now() + 0.05)
+
+
 def sent(brick: FakeBrick) -> dict[str, tuple[str, str]]:
     """What was written to each motor since the kernel's last turn: (command, speed_sp)."""
     return {port: (brick.read(port, "command"), brick.read(port, "speed_sp")) for port in PORTS}
 
 
-def test_the_same_speed_after_a_stop_is_sent_again(robot: Ev3Robot, brick: FakeBrick) -> None:
+def test_a_command_waits_for_the_ticks_exchange(robot: Ev3Robot, brick: FakeBrick) -> None:
+    robot.set_wheel_speeds(100.0, 100.0)
+    robot.set_wheel_speeds(300.0, 300.0)  # the tree changed its mind within the tick
+    assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
+    tick(robot)
+    assert sent(brick) == {"outB": ("run-forever", "300"), "outC": ("run-forever", "300")}
+
+
+@pytest.mark.parametrize("stop", ["stop", "zero speeds"])
+def test_the_same_speed_after_a_stop_is_sent_again(
+    robot: Ev3Robot, brick: FakeBrick, stop: str
+) -> None:
     robot.set_wheel_speeds(300.0, 300.0)
+    tick(robot)
     assert sent(brick) == {"outB": ("run-forever", "300"), "outC": ("run-forever", "300")}
     brick.step()
-    robot.stop()
+    if stop == "stop":
+        robot.stop()
+    else:
+        robot.set_wheel_speeds(0.0, 0.0)  # how a tree stops the robot
+        tick(robot)
+    assert [brick.read(p, "stop_action") for p in PORTS] == ["brake", "brake"]
     brick.step()
     robot.set_wheel_speeds(300.0, 300.0)  # drive on after the stop, as DriveUntil does
+    tick(robot)
     assert sent(brick) == {"outB": ("run-forever", "300"), "outC": ("run-forever", "300")}
     brick.step()
     assert all(brick.motors[port].running for port in PORTS)
@@ -61,10 +86,17 @@ def test_the_same_speed_after_a_stop_is_sent_again(robot: Ev3Robot, brick: FakeB
 
 def test_a_repeated_speed_is_not_written_again(robot: Ev3Robot, brick: FakeBrick) -> None:
     robot.set_wheel_speeds(200.0, -200.0)
+    tick(robot)
     brick.step()
     robot.set_wheel_speeds(200.0, -200.0)
+    tick(robot)
+    assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
+    robot.set_wheel_speeds(0.0, 0.0)
+    robot.set_wheel_speeds(200.0, -200.0)  # back to what the motors run: nothing to send
+    tick(robot)
     assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
     robot.set_wheel_speeds(200.0, -199.0)  # one wheel differs: both are written
+    tick(robot)
     assert sent(brick) == {"outB": ("run-forever", "200"), "outC": ("run-forever", "-199")}
 
 
@@ -86,6 +118,7 @@ def test_speeds_become_whole_tacho_counts_within_the_motors_limit(
     robot: Ev3Robot, brick: FakeBrick, deg_s: float, counts: int
 ) -> None:
     robot.set_wheel_speeds(deg_s, -deg_s)
+    tick(robot)
     brick.step()
     assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (counts, -counts)
 
@@ -96,6 +129,7 @@ def test_the_profiles_speed_limit_applies_when_lower_than_the_motors(
     robot = Ev3Backend(BackendOptions(replace(paper_robot, max_wheel_speed_deg_s=500.0)))
     try:
         robot.set_wheel_speeds(500.4, -700.0)
+        tick(robot)
         brick.step()
         assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (500, -500)
     finally:
@@ -110,6 +144,7 @@ def test_a_speed_that_is_not_finite_is_refused_before_anything_is_written(
         robot.set_wheel_speeds(100.0, bad)
     with pytest.raises(MazebotError, match="wheel speeds must be finite"):
         robot.set_wheel_speeds(bad, 100.0)
+    tick(robot)
     assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
 
 
@@ -117,9 +152,10 @@ def test_a_motor_that_fails_to_stop_does_not_keep_the_other_running(
     robot: Ev3Robot, brick: FakeBrick
 ) -> None:
     robot.set_wheel_speeds(300.0, 300.0)
+    tick(robot)
     brick.step()
     brick.unplug("outB")  # the left motor's cable comes out: its sysfs directory goes
-    device = robot.left.device
+    device = robot.channel.brick.motors["left"]  # type: ignore[attr-defined]
     device._stop_action = device._command = None  # ev3dev2 must open them anew, and fails
     with pytest.raises(MazebotError, match=r"^stopping the left motor on outB: .* no longer"):
         robot.stop()

@@ -14,8 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot
-from mazebot.backends.ev3.link import Link
+from mazebot.backends.ev3 import Ev3Backend, Ev3dev2Modules, Ev3Robot, LocalChannel, RpycChannel
 from test_ev3_backend import (
     FAST,
     HILL_CLIMB,
@@ -58,6 +57,11 @@ def connect(made: list[Ev3Robot], profile: RobotProfile, brick: FakeBrick) -> Ev
     return robot
 
 
+def tick(robot: Ev3Robot) -> None:
+    """The end of a tick: the command goes out, the readings come back."""
+    robot.advance(robot.now() + 0.05)
+
+
 def problems_of(error: MazebotError) -> list[str]:
     return [p.message for p in error.problems]
 
@@ -70,14 +74,18 @@ def test_tacho_counts_per_degree_come_from_the_motor(brick, made, paper_robot) -
         (brick.motors[port].path / "count_per_rot").write_text("720")
     robot = connect(made, replace(paper_robot, max_wheel_speed_deg_s=500.0), brick)
     robot.set_wheel_speeds(100.0, -50.0)
+    tick(robot)
     brick.step()
     assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (200, -100)
     robot.set_wheel_speeds(600.0, -600.0)  # over the profile's 500 deg/s: 1000 counts/s
+    tick(robot)
     brick.step()
     assert (brick.motors["outB"].speed_sp, brick.motors["outC"].speed_sp) == (1000, -1000)
-    brick.motors["outB"].position, brick.motors["outC"].position = 720.0, -360.0
     robot.stop()
     brick.step()
+    brick.motors["outB"].position, brick.motors["outC"].position = 720.0, -360.0
+    brick.step()
+    tick(robot)
     assert robot.wheel_positions() == (360.0, -180.0)
 
 
@@ -100,12 +108,15 @@ def test_the_profiles_ports_are_the_platforms_names_for_them(brick, made, paper_
     motor.OUTPUT_C = "spi0.1:MC"
     sensor = types.SimpleNamespace(**vars(ev3dev2.sensor))
     sensor.INPUT_1, sensor.INPUT_2, sensor.INPUT_3 = "spi0.1:S1", "spi0.1:S2", "spi0.1:S3"
-    robot = Ev3Robot(paper_robot, Ev3dev2Modules(motor, sensor, ev3dev2.sensor.lego))
+    channel = LocalChannel(Ev3dev2Modules(motor, sensor, ev3dev2.sensor.lego))
+    robot = Ev3Robot(paper_robot, channel)
     made.append(robot)
     brick.sensors["in1"].cm = 42.0
     brick.step()
+    tick(robot)
     assert robot.distance_cm("front") == 42.0
-    assert (robot.left.address, robot.right.address) == ("spi0.1:MB", "spi0.1:MC")
+    wheels = channel.brick.motors
+    assert (wheels["left"].address, wheels["right"].address) == ("spi0.1:MB", "spi0.1:MC")
 
 
 def test_a_port_the_platform_lacks_is_one_problem(brick, made, paper_robot) -> None:
@@ -143,14 +154,16 @@ def test_a_sensor_that_fails_while_being_set_up_is_named(brick, made, paper_robo
 def test_failures_while_running_say_what_was_being_done(brick, made, paper_robot) -> None:
     robot = connect(made, paper_robot, brick)
     robot.set_wheel_speeds(100.0, 100.0)
+    tick(robot)
     brick.step()
     brick.unplug("outB")  # the cable comes out; ev3dev2 finds out when it opens a file anew
-    left = robot.left.device
+    left = robot.channel.brick.motors["left"]  # type: ignore[attr-defined]
     left._position = left._speed_sp = left._command = None
     with pytest.raises(MazebotError, match=r"^reading the wheel positions: .* no longer connected"):
-        robot.wheel_positions()
+        tick(robot)
+    robot.set_wheel_speeds(200.0, 200.0)
     with pytest.raises(MazebotError, match=r"^driving the motors: .* no longer connected"):
-        robot.set_wheel_speeds(200.0, 200.0)
+        tick(robot)
 
 
 # -- the link lost, through a real server that the test kills
@@ -173,14 +186,14 @@ def server(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str
 
 
 def test_a_link_lost_before_any_motor_was_found_says_so(server, paper_robot) -> None:
-    link = Link.open(f"127.0.0.1:{server['port']}")
-    modules = link.modules()
+    channel = RpycChannel.open(f"127.0.0.1:{server['port']}")
     server["kill"]()
     with pytest.raises(MazebotError) as caught:
-        Ev3Robot(paper_robot, modules, link)
+        Ev3Robot(paper_robot, channel)
     message = str(caught.value)
     assert message.startswith(
-        f"lost the connection to the EV3 at 127.0.0.1:{server['port']} while looking up port outB ("
+        f"lost the connection to the EV3 at 127.0.0.1:{server['port']} while saying hello "
+        "to the brick ("
     )
     assert message.endswith("; no motor had been found yet")
 
@@ -188,7 +201,9 @@ def test_a_link_lost_before_any_motor_was_found_says_so(server, paper_robot) -> 
 def test_a_link_lost_for_good_says_the_motors_keep_their_command(
     server, paper_robot, make_tree, run_tree
 ) -> None:
-    ev3 = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{server['port']}"))
+    ev3 = Ev3Backend(
+        BackendOptions(paper_robot, address=f"127.0.0.1:{server['port']}", link="rpyc")
+    )
     robot = Stepped(ev3, server["brick"])
     robot.hooks[20] = server["kill"]  # the brick goes away mid-run: no new connection either
     with pytest.raises(MazebotError) as caught:
@@ -196,46 +211,7 @@ def test_a_link_lost_for_good_says_the_motors_keep_their_command(
     message = str(caught.value)
     assert "; the motors could not be stopped (cannot reconnect: " in message
     assert message.endswith(
-        "): they keep their last command on the brick, so stop the robot by hand "
-        "(see docs/ev3.md, Safety)"
+        "): the agent's watchdog brakes them if it still runs; otherwise they keep their "
+        "last command, so stop the robot by hand (see docs/ev3.md, Safety)"
     )
     ev3.close()
-
-
-@pytest.mark.parametrize(
-    ("moment", "doing"),
-    [
-        ("before the motor is made", "looking for the large motor on outB"),
-        ("after the motor is made", "reading the left motor on outB"),
-        ("after a device error", "looking at port outB"),
-    ],
-)
-def test_a_link_lost_while_finding_the_motors_says_what_was_being_done(
-    server, paper_robot, moment, doing
-) -> None:
-    """The brick's ev3dev2 modules, with the link made to break at one moment of finding
-    the left motor (the module set is where the robot meets ev3dev2)."""
-    link = Link.open(f"127.0.0.1:{server['port']}")
-    remote = link.modules()
-    outputs = {name: str(getattr(remote.motor, name)) for name in ("OUTPUT_B", "OUTPUT_C")}
-
-    def large_motor(address: str) -> Any:
-        if moment == "before the motor is made":
-            server["kill"]()
-        if moment == "after a device error":
-            raise ValueError(f"no large motor at {address}")  # the brick says so: no loss
-        found = remote.motor.LargeMotor(address)
-        if moment == "after the motor is made":
-            server["kill"]()
-        return found
-
-    def any_motor(address: str) -> Any:
-        server["kill"]()
-        return remote.motor.Motor(address)
-
-    motor = types.SimpleNamespace(**outputs, LargeMotor=large_motor, Motor=any_motor)
-    with pytest.raises(MazebotError) as caught:
-        Ev3Robot(paper_robot, Ev3dev2Modules(motor, remote.sensor, remote.lego), link)
-    assert str(caught.value).startswith(
-        f"lost the connection to the EV3 at 127.0.0.1:{server['port']} while {doing} ("
-    )

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from mazebot.backends.ev3 import Ev3Backend, Ev3Robot, parse_address
+from mazebot.backends.ev3 import Ev3Backend, Ev3Robot, RpycChannel, parse_address
 from mazebot.backends.ev3.link import CONNECT_TIMEOUT_S, REQUEST_TIMEOUT_S, RESCUE_TIMEOUT_S
 from rpyc.core.channel import Channel
 from test_ev3_backend import (
@@ -46,6 +46,7 @@ from mazebot.robot import BackendOptions
 
 BRICK_SERVER = ROOT / "backends" / "ev3" / "brick_server.py"
 LOST_HERE = "lost the connection to the EV3 at 127.0.0.1:{port} while {what}"
+EXCHANGING = "exchanging the tick's command and readings"
 STILL = VirtualTime().monotonic  # the bricks' clock here: no test looks at where wheels are
 
 
@@ -76,7 +77,7 @@ def free_port() -> int:
 def test_no_server_is_a_clear_error(paper_robot: RobotProfile) -> None:
     port = free_port()
     with pytest.raises(MazebotError, match=f"cannot reach an RPyC server at 127.0.0.1:{port}"):
-        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
 
 
 # How long a failure to connect may take beyond the documented timeout (docs/ev3.md:
@@ -135,7 +136,7 @@ def connect_to(port: int, paper_robot: RobotProfile) -> tuple[str, float]:
     """The error of connecting to the backend at 127.0.0.1:port, and how long it took."""
     start = time.monotonic()
     with pytest.raises(MazebotError) as caught:
-        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+        Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
     return str(caught.value), time.monotonic() - start
 
 
@@ -197,10 +198,11 @@ def test_a_lost_link_stops_the_motors_through_a_new_connection(
 ) -> None:
     _, port, brick = server
     use_virtual_time(monkeypatch)  # the time limit counts ticks, not the machine's speed
-    ev3 = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
-    assert ev3.link is not None
+    ev3 = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
+    channel = ev3.channel
+    assert isinstance(channel, RpycChannel)
     robot = Stepped(ev3, brick)
-    robot.hooks[20] = ev3.link.connection.close  # as a broken socket would, mid-run
+    robot.hooks[20] = channel.connection.close  # as a broken socket would, mid-run
     with pytest.raises(MazebotError) as caught:
         run_tree(make_tree(HILL_CLIMB, **FAST), robot, tick_s=0.02, time_limit_s=5.0)
     message = str(caught.value)
@@ -221,18 +223,19 @@ def test_a_brick_that_falls_silent_mid_run_fails_within_the_request_timeout(
     server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile
 ) -> None:
     process, port, _ = server
-    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
     os.kill(process.pid, signal.SIGSTOP)  # the brick hangs: its TCP stack still accepts
     try:
         wait_until_stopped(process.pid)
         start = time.monotonic()
+        robot.set_wheel_speeds(200.0, 200.0)
         with pytest.raises(MazebotError) as caught:
-            robot.set_wheel_speeds(200.0, 200.0)
+            robot.advance(robot.now())  # the tick's exchange
         took = time.monotonic() - start
     finally:
         os.kill(process.pid, signal.SIGCONT)
     message = str(caught.value)
-    assert message.startswith(LOST_HERE.format(port=port, what="driving the motors (TimeoutError"))
+    assert message.startswith(LOST_HERE.format(port=port, what=f"{EXCHANGING} (TimeoutError"))
     assert (
         f"(cannot reconnect: the server at 127.0.0.1:{port} did not answer within 2 s)" in message
     )
@@ -245,12 +248,15 @@ def test_a_link_lost_at_the_last_stop_is_raised_by_close(
     server: tuple[Any, int, FakeBrick], paper_robot: RobotProfile
 ) -> None:
     _, port, brick = server
-    robot: Ev3Robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot: Ev3Robot = Ev3Backend(
+        BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc")
+    )
     robot.set_wheel_speeds(200.0, 200.0)
+    robot.advance(robot.now())
     brick.step()
-    assert robot.link is not None
-    robot.link.connection.close()
-    with pytest.raises(MazebotError, match="while stopping the left motor on outB") as caught:
+    assert isinstance(robot.channel, RpycChannel)
+    robot.channel.connection.close()
+    with pytest.raises(MazebotError, match="while stopping the motors") as caught:
         robot.stop()  # the runner mutes this one, so that the first error is the one shown
     brick.step()
     assert braked(brick)
@@ -274,16 +280,17 @@ def test_the_cli_ends_with_a_clear_error_when_the_brick_dies_mid_run(
     killer = threading.Thread(target=kill_once_driving)
     killer.start()
     args = ["run", str(HILL_CLIMB), "--backend", "ev3", "--address", f"127.0.0.1:{port}"]
+    args += ["--link", "rpyc"]
     code = main([*args, "--time-limit-s", "120"])  # the kill ends the run, long before this
     killer.join()
     err = capsys.readouterr().err
     assert code == 3  # a fault of the world, not of the input: a message, no traceback
-    # the kill lands during one of the calls a tick makes, whichever the race picks
-    during = r"(reading sensor '\w+' on in\d|reading the wheel positions|driving the motors) \("
+    # the kill lands during a tick's exchange: the one request a tick makes
+    during = re.escape(EXCHANGING) + r" \("
     lost_here = re.escape("mazebot: error: " + LOST_HERE.format(port=port, what=""))
     assert re.match(lost_here + during, err), err
     assert "the motors could not be stopped (cannot reconnect: " in err
-    assert "keep their last command on the brick" in err and "Traceback" not in err
+    assert "otherwise they keep their last command" in err and "Traceback" not in err
     assert brick.read("outB", "command") == "run-forever"  # and so they do
 
 
@@ -334,9 +341,10 @@ def test_the_brick_server_brakes_when_the_pc_goes_quiet(
     brick_server: tuple[int, FakeBrick], paper_robot: RobotProfile
 ) -> None:
     port, brick = brick_server
-    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
     before = time.monotonic()  # before the last request: the server's quiet starts after it
     robot.set_wheel_speeds(300.0, 300.0)
+    robot.advance(robot.now())
     brick.step()
     assert brick.motors["outB"].running
     assert wait_for_stop(brick) - before >= 0.99  # 1 s of quiet (less its timer's rounding)
@@ -344,6 +352,7 @@ def test_the_brick_server_brakes_when_the_pc_goes_quiet(
     brick.step()
     assert braked(brick)
     robot.set_wheel_speeds(200.0, 200.0)  # a request: the motors run again
+    robot.advance(robot.now())
     brick.step()
     assert brick.motors["outC"].running
     wait_for_stop(brick, "outC")  # and brake again once it is quiet again
@@ -355,11 +364,12 @@ def test_the_brick_server_brakes_when_the_pc_goes_away(
     brick_server: tuple[int, FakeBrick], paper_robot: RobotProfile
 ) -> None:
     port, brick = brick_server
-    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}"))
+    robot = Ev3Backend(BackendOptions(paper_robot, address=f"127.0.0.1:{port}", link="rpyc"))
     robot.set_wheel_speeds(200.0, 200.0)
+    robot.advance(robot.now())
     brick.step()
-    assert robot.link is not None and brick.motors["outC"].running
-    robot.link.close()  # as when mazebot is killed: the socket closes
+    assert brick.motors["outC"].running
+    robot.channel.close()  # as when mazebot is killed: the socket closes
     wait_for_brakes(brick)  # within BRAKES_WITHIN_S: long before 600 s of quiet
     brick.step()
     assert braked(brick)

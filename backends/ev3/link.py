@@ -1,23 +1,29 @@
 """The RPyC link to a brick that runs a classic RPyC server (`rpyc_classic`, brick_server.py).
 
+The agent's `Brick` (backends/ev3/agent.py) is run on the server, so the robot speaks the
+same protocol as to the agent, one round trip a tick.
+
 A connection is what `rpyc.classic.connect` makes (a socket stream, ClassicService), with
 bounded waits: connecting (the TCP connection and the server's first answer) gives up after
 CONNECT_TIMEOUT_S in all, each request after REQUEST_TIMEOUT_S, the one that imports
 python-ev3dev2 on the brick after IMPORT_TIMEOUT_S. When the link breaks, `stop_motors`
-tries a new connection to brake the motors, since the brick's motors keep their last
-command whatever the PC does.
+`rescue` tries a new connection to brake the motors, since the brick's motors keep their
+last command whatever the PC does.
 """
 
 from __future__ import annotations
 
+import json
 import time
-from collections.abc import Sequence
 from contextlib import suppress
 from importlib.metadata import version
+from pathlib import Path
 from typing import Any
 
+import mazebot.backends.ev3.agent as agent
 import rpyc
-from mazebot.backends.ev3.modules import BRAKE, MODULES, Ev3dev2Modules, first_line
+from mazebot.backends.ev3.channel import LinkLost
+from mazebot.backends.ev3.modules import first_line
 from rpyc.core.service import ClassicService
 from rpyc.utils.factory import connect_stream
 
@@ -28,6 +34,9 @@ CONNECT_TIMEOUT_S = 3.0  # the TCP connection and the server's first answer, in 
 REQUEST_TIMEOUT_S = 3.0  # each request after that: a tick's readings and commands
 IMPORT_TIMEOUT_S = 30.0  # the brick's first import of ev3dev2 takes seconds on its CPU
 RESCUE_TIMEOUT_S = 2.0  # to connect again and stop the motors, after the link broke
+
+AGENT_SOURCE = Path(agent.__file__).read_text(encoding="utf-8")
+"""What the server runs: the agent's Brick, without its server (`__name__` is not main)."""
 
 LOST = (EOFError, ConnectionError, TimeoutError)
 """What RPyC raises when the other end is gone: closed, reset, or silent past the timeout."""
@@ -78,16 +87,23 @@ def _silence(where: str, exc: EOFError | TimeoutError, timeout_s: float) -> str:
     return f"the server at {where} closed the connection before it answered"
 
 
-class Link:
-    """One classic RPyC connection to the brick at `host:port`."""
+class RpycChannel:
+    """One classic RPyC connection to the brick at `host:port`, serving the agent's Brick.
+
+    The agent's source is run on the server once; each request is then one call of its
+    `Brick.handle_json`, one round trip, with JSON text each way.
+    """
 
     def __init__(self, host: str, port: int, connection: Any) -> None:
         self.host = host
         self.port = port
+        self.where: str | None = f"{host}:{port}"
         self.connection = connection
+        self.round_trips = 0
+        self._handle = self._brick()
 
     @classmethod
-    def open(cls, address: str) -> Link:
+    def open(cls, address: str) -> RpycChannel:
         host, port = parse_address(address)
         try:
             connection = _connect(host, port, CONNECT_TIMEOUT_S)
@@ -105,45 +121,33 @@ class Link:
                 f"({first_line(exc)}); the brick needs rpyc {mine.split('.')[0]} too "
                 "(docs/ev3.md)"
             ) from exc
-        return cls(host, port, connection)
-
-    @property
-    def where(self) -> str:
-        return f"{self.host}:{self.port}"
-
-    def modules(self) -> Ev3dev2Modules:
-        """The brick's python-ev3dev2 modules, imported there (within IMPORT_TIMEOUT_S)."""
-        config = self.connection._config
-        config["sync_request_timeout"] = IMPORT_TIMEOUT_S
         try:
-            return Ev3dev2Modules(*(self.connection.modules[name] for name in MODULES))
-        except TimeoutError as exc:
-            raise MazebotError(
-                f"importing python-ev3dev2 on the brick at {self.where}: no answer within "
-                f"{IMPORT_TIMEOUT_S:g} s"
-            ) from exc
+            return cls(host, port, connection)
+        except BaseException:
+            connection.close()
+            raise
+
+    def request(self, message: dict[str, Any]) -> dict[str, Any]:
+        try:
+            reply = json.loads(self._handle(json.dumps(message)))
         except Exception as exc:
-            doing = "lost the link" if self.is_lost(exc) else "failed"
-            raise MazebotError(
-                f"importing python-ev3dev2 on the brick at {self.where} {doing}: {first_line(exc)}"
-            ) from exc
-        finally:
-            config["sync_request_timeout"] = REQUEST_TIMEOUT_S
+            if isinstance(exc, LOST) or self.connection.closed:
+                raise LinkLost(f"{type(exc).__name__}: {first_line(exc)}") from exc
+            raise MazebotError(f"the brick at {self.where} failed: {first_line(exc)}") from exc
+        self.round_trips += 1
+        return dict(reply)
 
-    def is_lost(self, exc: BaseException) -> bool:
-        """Whether `exc` means the link is gone, rather than a device failing on the brick."""
-        return isinstance(exc, LOST) or bool(self.connection.closed)
-
-    def stop_motors(self, addresses: Sequence[str]) -> str | None:
-        """Brake the large motors at `addresses` through a new connection: None, or why not."""
+    def rescue(self, hello: dict[str, Any]) -> str | None:
         try:
             connection = _connect(self.host, self.port, RESCUE_TIMEOUT_S)
         except Exception as exc:  # refused, unreachable, silent or hung up at once
             return f"cannot reconnect: {first_line(exc)}"
         try:
-            motor = connection.modules["ev3dev2.motor"]
-            for address in addresses:
-                motor.LargeMotor(address).stop(stop_action=BRAKE)
+            channel = RpycChannel(self.host, self.port, connection)
+            for message in (hello, {"stop": "brake"}):
+                reply = channel.request(message)
+                if "error" in reply:
+                    return str(reply["error"])
         except TimeoutError:
             return f"no answer within {REQUEST_TIMEOUT_S:g} s"
         except Exception as exc:
@@ -156,3 +160,25 @@ class Link:
     def close(self) -> None:
         with suppress(Exception):  # a broken link has nothing left to close
             self.connection.close()
+
+    def _brick(self) -> Any:
+        """The agent's Brick on the server, python-ev3dev2 imported there (within
+        IMPORT_TIMEOUT_S): its `handle_json`, fetched once so a call is one round trip."""
+        config = self.connection._config
+        config["sync_request_timeout"] = IMPORT_TIMEOUT_S
+        try:
+            self.connection.execute(AGENT_SOURCE)
+            return self.connection.namespace["Brick"]().handle_json
+        except TimeoutError as exc:
+            raise MazebotError(
+                f"importing python-ev3dev2 on the brick at {self.where}: no answer within "
+                f"{IMPORT_TIMEOUT_S:g} s"
+            ) from exc
+        except Exception as exc:
+            lost = isinstance(exc, LOST) or self.connection.closed
+            doing = "lost the link" if lost else "failed"
+            raise MazebotError(
+                f"importing python-ev3dev2 on the brick at {self.where} {doing}: {first_line(exc)}"
+            ) from exc
+        finally:
+            config["sync_request_timeout"] = REQUEST_TIMEOUT_S

@@ -1,32 +1,31 @@
-"""The EV3 robot: two large motors and ultrasonic sensors, through python-ev3dev2.
+"""The EV3 robot: two large motors and ultrasonic sensors, through a brick's `agent.Brick`.
 
-The same code drives the devices of the ev3dev2 modules imported here (on the brick) and
-those of a brick's modules reached over RPyC (`mazebot.backends.ev3.link`): both are module sets.
-Every failure of a device or of the link becomes a MazebotError that names the device, its
-port and what was expected; a lost link is reported with whether the motors could be stopped.
+The robot speaks the agent's protocol over a `Channel`, whichever way it reaches the
+brick: the agent over TCP, an RPyC server, or python-ev3dev2 in this process. A tick is
+one exchange, at `advance`: the tick's motor command goes out and acts at once, the brick
+waits out the tick, and every reading, both tachos and the brick's clock come back. Every failure of a device or
+of the link becomes a MazebotError that names the device, its port and what was expected;
+a lost link is reported with whether the motors could be stopped.
 """
 
 from __future__ import annotations
 
 import math
-import re
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from mazebot.backends.ev3.modules import BRAKE, Ev3dev2Modules, first_line
+from mazebot.backends.ev3.agent import BRAKE, PROTOCOL
+from mazebot.backends.ev3.channel import Channel, LinkLost
 
 from mazebot.errors import MazebotError, Problems, RunFault, unknown
-from mazebot.profile import RobotProfile, SensorMount
+from mazebot.profile import RobotProfile
 from mazebot.robot import Verdict, checked_reading
 
-if TYPE_CHECKING:
-    from mazebot.backends.ev3.link import Link
+WATCHDOG_S = 1.0
+"""How long the agent waits for the next request before it brakes the motors by itself."""
 
-US_DIST_CM = "US-DIST-CM"
-"""The ultrasonic sensor's mode: continuous distance in tenths of a cm (2550: nothing in range)."""
+STOP: dict[str, Any] = {"stop": BRAKE}
 
 
 @dataclass(frozen=True)
@@ -35,63 +34,40 @@ class Wheel:
 
     side: str  # left or right
     port: str  # as the profile names it
-    address: str  # as ev3dev2 names it
-    device: Any  # ev3dev2.motor.LargeMotor
     counts_per_deg: float
     max_counts_s: int  # speed_sp limit: the profile's maximum or the motor's, the lower
 
 
 class Ev3Robot:
-    """A Robot on python-ev3dev2 devices at the ports of a robot profile.
+    """A Robot on a brick's devices at the ports of a robot profile.
 
     The clock is time.monotonic() from the start of the run; `advance` sleeps. Wheel
     positions count from the start of the run, in degrees; positive drives forward.
+    Wheel speeds are sent with the next tick's exchange; `stop` brakes at once.
     """
 
     sensor_names: tuple[str, ...]
 
-    def __init__(
-        self, profile: RobotProfile, ev3dev2_modules: Ev3dev2Modules, link: Link | None = None
-    ) -> None:
+    def __init__(self, profile: RobotProfile, channel: Channel) -> None:
         self.profile = profile
-        self.modules = ev3dev2_modules
-        self.link = link
+        self.channel = channel
         self.sensor_names = profile.sensor_names
         self._lost: RunFault | None = None  # the link broke: nothing more goes through
-        self._unreported: MazebotError | None = None  # broke during a stop the runner muted
-        self._command: tuple[int, int] | None = None  # last speed_sp pair sent
-        self._wheel_addresses: list[str] = []  # for a stop through a new connection
-        problems = Problems()
-        wheels = [
-            self._find_wheel("left", profile.left_motor_port, problems),
-            self._find_wheel("right", profile.right_motor_port, problems),
-        ]
-        sensors = {m.name: self._find_sensor(m, problems) for m in profile.sensors.values()}
-        if link is None and all(d is None for d in [*wheels, *sensors.values()]):
-            problems.add(
-                None,
-                "no EV3 device here at all; to drive a brick from this machine, "
-                "give its address: --address HOST (docs/ev3.md)",
-            )
-        problems.raise_if_any()
-        self.left, self.right = (w for w in wheels if w is not None)
-        self.sensors: dict[str, tuple[SensorMount, Any]] = {
-            name: (profile.sensors[name], device)
-            for name, device in sensors.items()
-            if device is not None
-        }
-        self.stop()  # whatever ran before, the run starts at rest
+        self._unreported: RunFault | None = None  # broke at a stop the runner keeps quiet
+        self._sent: tuple[int, int] | None = None  # the speeds the brick runs, None: stopped
+        self._pending: dict[str, Any] | None = None  # the tick's command, not yet sent
+        self.io_s = 0.0  # how long the latest exchange took, less the brick's wait in it
+        self._hello = self._greet()
+        self._reading = self._exchange(STOP, "stopping the motors")  # the run starts at rest
         self._zero = self._tachos()
         self._start_s = time.monotonic()
 
     # -- the Robot interface
 
     def distance_cm(self, sensor: str) -> float:
-        if sensor not in self.sensors:
+        if sensor not in self.sensor_names:
             raise MazebotError(unknown("sensor", sensor, self.sensor_names))
-        mount, device = self.sensors[sensor]
-        with self._io(f"reading sensor '{sensor}' on {mount.port}"):
-            value = device.distance_centimeters
+        value = self._reading["cm"][self.sensor_names.index(sensor)]
         return round(checked_reading(sensor, value), 1)  # the sensor's resolution: 0.1 cm
 
     def true_distance_cm(self, sensor: str) -> float | None:
@@ -101,15 +77,12 @@ class Ev3Robot:
         pass  # no referee to tell
 
     def set_wheel_speeds(self, left_deg_s: float, right_deg_s: float) -> None:
+        """The tick's command, sent with its exchange; 0 and 0 brakes."""
         if not (math.isfinite(left_deg_s) and math.isfinite(right_deg_s)):
             raise MazebotError(f"wheel speeds must be finite, got {left_deg_s!r}, {right_deg_s!r}")
-        command = (_counts_s(self.left, left_deg_s), _counts_s(self.right, right_deg_s))
-        if command == self._command:
-            return
-        with self._io("driving the motors"):
-            self.left.device.run_forever(speed_sp=command[0])
-            self.right.device.run_forever(speed_sp=command[1])
-        self._command = command
+        speeds = (_counts_s(self.left, left_deg_s), _counts_s(self.right, right_deg_s))
+        wanted = None if speeds == (0, 0) else speeds
+        self._pending = None if wanted == self._sent else _command(wanted)
 
     def wheel_positions(self) -> tuple[float, float]:
         left, right = self._tachos()
@@ -119,30 +92,31 @@ class Ev3Robot:
         )
 
     def stop(self) -> None:
-        """Brake both motors; one that fails does not keep the other running."""
-        self._command = None
+        """Brake both motors now, in an exchange of its own: the runner's last word."""
+        self._pending = None
         if self._lost is not None:
             return  # the motors were stopped, or could not be, when the link broke
-        errors: list[MazebotError] = []
-        for wheel in (self.left, self.right):
-            try:
-                with self._io(f"stopping the {wheel.side} motor on {wheel.port}"):
-                    wheel.device.stop(stop_action=BRAKE)
-            except MazebotError as error:
-                errors.append(error)
-        if self._lost is not None:
-            self._unreported = self._lost  # the runner mutes errors of its final stop
-        if errors:
-            raise errors[0]
+        try:
+            self._reading = self._exchange(STOP, "stopping the motors")
+        except RunFault as fault:
+            if fault is self._lost:  # the runner mutes errors of its final stop
+                self._unreported = fault
+            raise
 
     def now(self) -> float:
         return time.monotonic() - self._start_s
 
     def advance(self, until_s: float) -> None:
-        """Sleep until the clock reads `until_s`; at once if that time has passed."""
-        delay = until_s - self.now()
-        if delay > 0:
-            time.sleep(delay)
+        """The tick's one exchange: its command acts at once, the brick waits until the
+        clock reads `until_s` (not at all if that has passed), and the reply brings the next
+        tick's readings. A reply that comes early is waited out here."""
+        command, self._pending = self._pending or {}, None
+        wait_s = max(until_s - self.now(), 0.0)
+        request = {**command, "wait_s": round(wait_s, 4)}
+        self._reading = self._exchange(request, "exchanging the tick's command and readings")
+        early_s = until_s - self.now()
+        if early_s > 0:
+            time.sleep(early_s)
 
     def verdict(self) -> Verdict | None:
         return None  # no referee on hardware
@@ -155,120 +129,113 @@ class Ev3Robot:
 
     def close(self) -> None:
         """Close the link; a lost link that only the final stop met is raised here."""
-        if self.link is not None:
-            self.link.close()
+        self.channel.close()
         error, self._unreported = self._unreported, None
         if error is not None:
             raise error
 
-    def _tachos(self) -> tuple[int, int]:
-        """Both motors' tacho counts, as the motors count them."""
-        with self._io("reading the wheel positions"):
-            return self.left.device.position, self.right.device.position
+    # -- the brick
 
-    # -- finding the devices
+    def _greet(self) -> dict[str, Any]:
+        """Say hello with the profile's ports; every device that is missing, at once."""
+        profile = self.profile
+        hello = {
+            "hello": "mazebot",
+            "protocol": PROTOCOL,
+            "watchdog_s": WATCHDOG_S,
+            "motors": {"left": profile.left_motor_port, "right": profile.right_motor_port},
+            "sensors": [[m.name, m.port] for m in profile.sensors.values()],
+        }
+        reply = self._request(hello, "saying hello to the brick")
+        if "error" in reply:
+            raise MazebotError(str(reply["error"]))
+        self._raise_problems(reply)
+        found = reply["found"]["motors"]
+        self.left, self.right = (self._wheel(side, found[side]) for side in ("left", "right"))
+        return {"hello": "mazebot", "protocol": PROTOCOL, "motors": hello["motors"]}
 
-    def _find_wheel(self, side: str, port: str, problems: Problems) -> Wheel | None:
-        role = f"the {side} wheel in {self.profile.file}"
-        address = self._address(port, "OUTPUT", self.modules.motor, role, problems)
-        if address is None:
-            return None
-        motor = self.modules.motor
-        device = self._find("large motor", motor.LargeMotor, motor.Motor, address, port, role)
-        if isinstance(device, str):
-            problems.add(None, device)
-            return None
-        self._wheel_addresses.append(address)
-        with self._io(f"reading the {side} motor on {port}"):
-            counts_per_rot, max_speed = device.count_per_rot, device.max_speed
-        counts_per_deg = counts_per_rot / 360.0
+    def _raise_problems(self, reply: dict[str, Any]) -> None:
+        problems = Problems()
+        for problem in reply["problems"]:
+            role = problem["role"]
+            is_motor = problem["kind"] == "motor"
+            what = f"the {role} wheel" if is_motor else f"sensor '{role}'"
+            kind = "large motor" if is_motor else "ultrasonic sensor"
+            problems.add(None, _missing(problem, f"{what} in {self.profile.file}", kind))
+        found = [*reply["found"]["motors"].values(), *reply["found"]["sensors"].values()]
+        if self.channel.where is None and all(f is None for f in found):
+            problems.add(
+                None,
+                "no EV3 device here at all; to drive a brick from this machine, "
+                "give its address: --address HOST (docs/ev3.md)",
+            )
+        problems.raise_if_any()
+
+    def _wheel(self, side: str, found: dict[str, Any]) -> Wheel:
+        counts_per_deg = found["count_per_rot"] / 360.0
         limit = self.profile.max_wheel_speed_deg_s * counts_per_deg
-        return Wheel(side, port, address, device, counts_per_deg, int(min(limit, max_speed)))
+        port = self.profile.left_motor_port if side == "left" else self.profile.right_motor_port
+        return Wheel(side, port, counts_per_deg, int(min(limit, found["max_speed"])))
 
-    def _find_sensor(self, mount: SensorMount, problems: Problems) -> Any:
-        role = f"sensor '{mount.name}' in {self.profile.file}"
-        address = self._address(mount.port, "INPUT", self.modules.sensor, role, problems)
-        if address is None:
-            return None
-        us, any_sensor = self.modules.lego.UltrasonicSensor, self.modules.sensor.Sensor
-        device = self._find("ultrasonic sensor", us, any_sensor, address, mount.port, role)
-        if isinstance(device, str):
-            problems.add(None, device)
-            return None
-        with self._io(f"setting sensor '{mount.name}' on {mount.port} to {US_DIST_CM}"):
-            device.mode = US_DIST_CM
-        return device
+    def _tachos(self) -> tuple[int, int]:
+        left, right = self._reading["tachos"]
+        return int(left), int(right)
 
-    def _address(
-        self, port: str, prefix: str, module: Any, role: str, problems: Problems
-    ) -> str | None:
-        """ev3dev2's address of a profile's port: 'outB' -> OUTPUT_B (e.g. 'ev3-ports:outB').
+    def _exchange(self, command: dict[str, Any], what: str) -> dict[str, Any]:
+        """One tick's request and reply; what the brick could not do is a clear error."""
+        started = time.monotonic()
+        reply = self._request(command, what)
+        self.io_s = time.monotonic() - started - float(reply.get("waited_s", 0.0))
+        if "error" in reply:  # a device gone or failing mid-run: a fault of the world
+            raise RunFault(str(reply["error"]))
+        if "speeds" in command:
+            left, right = command["speeds"]
+            self._sent = (left, right)
+        elif "stop" in command:
+            self._sent = None
+        return reply
 
-        Any other name ('ev3-ports:outB', 'spi0.1:MA') is taken as the address itself.
-        """
-        match = re.fullmatch(r"out([A-P])" if prefix == "OUTPUT" else r"in([1-9][0-9]?)", port)
-        if match is None:
-            return port
-        with self._io(f"looking up port {port}"):
-            address = getattr(module, f"{prefix}_{match[1]}", None)
-        if address is None:
-            problems.add(None, f"port {port} ({role}) does not exist on this platform")
-        return None if address is None else str(address)
-
-    def _find(
-        self, kind: str, device_class: Any, generic: Any, address: str, port: str, role: str
-    ) -> Any:
-        """The device of `device_class` at an address, or what to say about the port."""
-        try:
-            with self._io(f"looking for the {kind} on {port}"):
-                return device_class(address)
-        except MazebotError:
-            if self._lost is not None:
-                raise
-        try:
-            with self._io(f"looking at port {port}"):
-                found = f"a {generic(address).driver_name} is plugged in there"
-        except MazebotError:
-            if self._lost is not None:
-                raise
-            found = "nothing is plugged in there"
-        return f"no {kind} on {port} ({role}): {found}"
-
-    # -- errors
-
-    @contextmanager
-    def _io(self, what: str) -> Iterator[None]:
-        """Device and link failures as a MazebotError that says what was being done."""
+    def _request(self, message: dict[str, Any], what: str) -> dict[str, Any]:
         if self._lost is not None:
             raise self._lost
         try:
-            yield
-        except MazebotError:
-            raise
-        except Exception as exc:
-            if self.link is not None and self.link.is_lost(exc):
-                raise self._link_lost(what, exc) from exc
-            raise MazebotError(f"{what}: {first_line(exc)}") from exc
+            return self.channel.request(message)
+        except LinkLost as exc:
+            raise self._link_lost(what, exc) from exc
 
-    def _link_lost(self, what: str, exc: BaseException) -> RunFault:
-        """Try to stop the motors through a new connection, and say how that went."""
-        assert self.link is not None
-        wheels = self._wheel_addresses
-        failure = self.link.stop_motors(wheels) if wheels else None
-        if not wheels:
+    def _link_lost(self, what: str, exc: LinkLost) -> RunFault:
+        """Try to brake the motors through a new connection, and say how that went."""
+        hello = getattr(self, "_hello", None)
+        failure = self.channel.rescue(hello) if hello else None
+        if hello is None:
             outcome = "no motor had been found yet"
         elif failure is None:
             outcome = "the motors were stopped through a new connection"
         else:
             outcome = (
-                f"the motors could not be stopped ({failure}): they keep their last command "
-                "on the brick, so stop the robot by hand (see docs/ev3.md, Safety)"
+                f"the motors could not be stopped ({failure}): the agent's watchdog brakes "
+                "them if it still runs; otherwise they keep their last command, so stop the "
+                "robot by hand (see docs/ev3.md, Safety)"
             )
         self._lost = RunFault(
-            f"lost the connection to the EV3 at {self.link.where} while {what} "
-            f"({type(exc).__name__}: {first_line(exc)}); {outcome}"
+            f"lost the connection to the EV3 at {self.channel.where} while {what} "
+            f"({exc}); {outcome}"
         )
         return self._lost
+
+
+def _command(speeds: tuple[int, int] | None) -> dict[str, Any]:
+    return STOP if speeds is None else {"speeds": list(speeds)}
+
+
+def _missing(problem: dict[str, Any], role: str, kind: str) -> str:
+    """A problem of the hello's reply in words: the port, its role, what is there."""
+    port = problem["port"]
+    if problem["missing"] == "port":
+        return f"port {port} ({role}) does not exist on this platform"
+    driver = problem.get("found")
+    found = f"a {driver} is plugged in there" if driver else "nothing is plugged in there"
+    return f"no {kind} on {port} ({role}): {found}"
 
 
 def _counts_s(wheel: Wheel, deg_s: float) -> int:
