@@ -64,8 +64,9 @@ exit status:
   0    the robot escaped, or the command did its job
   1    any other outcome of a run (collision, stuck, timeout ...); a trial that crashed
   2    bad input: a tree, maze, robot or scenario file, a flag (the message says where)
-  3    a fault cut the run short (the link to the EV3 lost), or a file the run was to
-       write (--trace, --plot, --gif) could not be written; the outcome is still printed
+  3    a fault cut the run short (the link to the EV3 lost, a device gone mid-run), or a
+       file the run was to write (--trace, --plot, --gif) could not be written; the
+       outcome is still printed
   130  interrupted (Ctrl-C, SIGTERM), at any moment
   141  stdout closed before everything was written (mazebot nodes | head -n 1):
        the command stops quietly, as Unix tools do
@@ -345,6 +346,12 @@ def _add_validate_command(command: ParserFactory) -> None:
         metavar="FILE",
         help="robot whose sensors trees and scenarios may name, and that must fit the mazes' "
         f"roads (default: {_shown(DEFAULT_ROBOT)}, sensors only)",
+    )
+    validate.add_argument(
+        "--sketch",
+        action="store_true",
+        help="draw each robot file from above: its body, wheels, sensors and their ports "
+        "(default: check only)",
     )
     _add_cell_option(validate)
     validate.set_defaults(command=_validate)
@@ -891,6 +898,10 @@ def _validate(args: argparse.Namespace) -> int:
                 print(f"mazebot: error: {problem}", file=sys.stderr)
         else:
             print(f"{file}: ok ({kind})")
+            if args.sketch and kind == "robot":
+                from mazebot.robot_sketch import sketch
+
+                print(sketch(load_profile(find(file))))
     return EXIT_BAD_INPUT if failed else 0
 
 
