@@ -9,8 +9,8 @@
 #   benchmarks/mutation.sh --resume [FILE ...]    # finish a run that was cut short
 #
 # Targets (paths in the checkout): behaviours/ (every file), mazebot/runner.py,
-# mazebot/controls.py, backends/sim/referee.py, backends/ev3/robot.py. Prints, per file
-# and in total, mutants, killed, survived and the kill rate, PASS or MISS against 90 %,
+# mazebot/controls.py, backends/sim/referee.py, backends/ev3/robot.py, backends/ev3/agent.py.
+# Prints, per file and in total, mutants, killed, survived and the kill rate, PASS or MISS against 90 %,
 # then the survivors (in the staging directory, `mutmut show NAME` prints one's diff).
 # Not run in CI: a full run takes about an hour on two cores. docs/testing.md has the
 # numbers of the last full run and says which survivors cannot change behaviour.
@@ -40,7 +40,8 @@
 # test (mutmut would charge it to the first test alone).
 set -euo pipefail
 
-TARGETS=(behaviours mazebot/runner.py mazebot/controls.py backends/sim/referee.py backends/ev3/robot.py)
+TARGETS=(behaviours mazebot/runner.py mazebot/controls.py backends/sim/referee.py backends/ev3/robot.py
+  backends/ev3/agent.py)
 
 # Tests left out of mutation runs (they cost much and add nothing to these files):
 # - test_cli.py, test_wheel.py (a wheel built and installed), test_benchmarks.py, and the
@@ -63,10 +64,14 @@ TARGETS=(behaviours mazebot/runner.py mazebot/controls.py backends/sim/referee.p
 #   tests do not.
 # - test_architecture.py: reads the checkout's layout (behaviours/ at the top), which the
 #   staged wheel layout does not have; it checks imports, not behaviour.
+# - test_ev3_faults.py, test_latency_proxy.py, test_sim_brick.py, and the agent's tests and
+#   [agent] variants: the agent and `mazebot run` run in processes of their own, in real
+#   time; the [local] variants run the same robot and the agent's Brick in-process.
 IGNORED=(test_cli test_wheel test_benchmarks test_trials test_docs test_pictures test_loader_fuzz
-  test_input_fuzz test_architecture)
+  test_input_fuzz test_architecture test_ev3_faults test_latency_proxy test_sim_brick)
 # Substrings of the names of the tests left out (pytest -k):
-DESELECTED=(rpyc subprocess fresh_process brick_server brick_dies exits_130 whose_node_hangs)
+DESELECTED=(rpyc agent subprocess fresh_process brick_server brick_dies exits_130
+  whose_node_hangs)
 
 fail() {
   echo "mutation.sh: $*" >&2
