@@ -1,8 +1,9 @@
-"""`--address HOST[:PORT]`: where the EV3's RPyC server listens, parsed once for every user.
+"""`--address HOST[:PORT]`: where the EV3's agent or RPyC server listens, parsed once for
+every user.
 
 A pure function of the text, so the command line checks an address before anything runs,
-and the EV3 backend (`mazebot.backends.ev3.link`, which re-exports `parse_address`) reads
-it the same way.
+and the EV3 backend's links (`mazebot.backends.ev3.agent_link` and `.link`, each with its
+own default port) read it the same way.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from urllib.parse import urlsplit
 from mazebot.errors import MazebotError
 
 DEFAULT_PORT = 18812
-"""The port of RPyC's classic server (`rpyc.utils.classic.DEFAULT_SERVER_PORT`)."""
+"""The port of RPyC's classic server (`rpyc.utils.classic.DEFAULT_SERVER_PORT`); the agent's
+is its own (`mazebot.backends.ev3.agent.DEFAULT_PORT`)."""
 
 _LABEL = re.compile(r"(?!-)[A-Za-z0-9-]{1,63}(?<!-)")
 

@@ -37,7 +37,7 @@ from typing import Any, Callable, List, Optional, Tuple
 PROTOCOL = 1
 DEFAULT_PORT = 18813
 US_DIST_CM = "US-DIST-CM"
-BRAKE = "brake"
+BRAKE = "brake"  # the stop action: the motor terminals shorted, the wheels stop at once
 WHEELS = ("left", "right")
 MAX_WAIT_S = 1.0  # the longest wait a tick may ask for before its readings
 

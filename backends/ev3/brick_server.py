@@ -4,11 +4,12 @@ Copy this file to the brick and run it there in place of rpyc_classic.py:
 
     python3 brick_server.py [--host 0.0.0.0] [--port 18812] [--quiet-s 1.0]
 
-It speaks the classic protocol, so `mazebot run ... --backend ev3 --address HOST` works
-unchanged, and it brakes every tacho motor when a client disconnects (mazebot killed, the
-PC crashed) or sends nothing for --quiet-s seconds (Wi-Fi gone). mazebot talks to the
-brick every tick, 0.05 s by default, so keep --quiet-s well above --tick-s. Like
-rpyc_classic.py it lets anyone who reaches the port run any code on the brick.
+It speaks the classic protocol, so `mazebot run ... --backend ev3 --link rpyc --address
+HOST` works unchanged, and it brakes every tacho motor when a client disconnects (mazebot
+killed, the PC crashed) or sends nothing for --quiet-s seconds (Wi-Fi gone). mazebot talks
+to the brick every tick, 0.05 s by default, so keep --quiet-s well above --tick-s. Like
+rpyc_classic.py it lets anyone who reaches the port run any code on the brick. On the
+stock image (Python 3.5, no rpyc 6), run the brick agent, agent.py, instead.
 
 It needs what the brick needs for mazebot anyway: Python 3.7 (ev3dev-buster), rpyc 6 and
 python-ev3dev2; it imports nothing from mazebot.

@@ -1,7 +1,7 @@
-"""The python-ev3dev2 modules both ends of the EV3 backend share: on the brick or over RPyC.
+"""This machine's python-ev3dev2, for the local mode, and how a link's errors are told.
 
-`robot` drives devices of these modules and `link` reaches a brick's over RPyC; both import
-this module, and neither the other, so the two stay free of an import circle.
+The local mode (`channel.LocalChannel`) hands these modules to the agent's `Brick`; the
+links (`agent_link`, `link`) tell a failure by its first line.
 """
 
 from __future__ import annotations
@@ -11,15 +11,9 @@ from typing import Any, NamedTuple
 
 from mazebot.errors import MazebotError
 
-MODULES = ("ev3dev2.motor", "ev3dev2.sensor", "ev3dev2.sensor.lego")
-"""The names of the Ev3dev2Modules fields' modules, in order."""
-
-BRAKE = "brake"
-"""The stop action: the motor terminals are shorted, so the wheels stop within a few degrees."""
-
 
 class Ev3dev2Modules(NamedTuple):
-    """The python-ev3dev2 modules the robot uses: imported here, or a brick's over RPyC."""
+    """The python-ev3dev2 modules the agent's Brick uses, imported in this process."""
 
     motor: Any  # ev3dev2.motor: LargeMotor, OUTPUT_A ...
     sensor: Any  # ev3dev2.sensor: Sensor, INPUT_1 ...
