@@ -13,18 +13,18 @@ import shutil
 import socket
 import subprocess
 import sys
-from collections.abc import Iterator
 from importlib.metadata import version
 from pathlib import Path
 
 import pytest
 from mazebot.backends.ev3 import AgentChannel, Ev3Robot
 from mazebot.backends.ev3.agent import PROTOCOL
-from test_ev3_backend import AGENT, FakeBrick, VirtualTime, start_agent
+from test_ev3_backend import AGENT, FakeBrick, VirtualTime, agent_port, start_agent
 
 from mazebot.profile import RobotProfile
 
 STILL = VirtualTime().monotonic  # the emulated kernel's clock: no test here moves a wheel
+__all__ = ["agent_port"]  # a fixture of test_ev3_backend's, on this module's brick
 
 
 def python_3_5_problems(source: Path) -> str | None:
@@ -110,14 +110,6 @@ def test_the_agent_runs_on_the_oldest_python_here(
 
 
 # -- the protocol's edges, on a socket of the test's own
-
-
-@pytest.fixture
-def agent_port(brick: FakeBrick, tmp_path: Path) -> Iterator[int]:
-    agent, port = start_agent(brick.root, tmp_path / "agent.log")
-    yield port
-    agent.terminate()
-    agent.wait(60)
 
 
 def exchange(sock: socket.socket, message: object) -> dict[str, object]:

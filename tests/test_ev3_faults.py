@@ -61,6 +61,13 @@ def start_run(address: str, tmp_path: Path) -> tuple[subprocess.Popen[str], Path
     return run, err
 
 
+def start_driving(address: str, tmp_path: Path, log: Path) -> tuple[subprocess.Popen[str], Path]:
+    """`start_run`, once the brick's log shows the robot driving."""
+    run, err = start_run(address, tmp_path)
+    wait_until("the robot to drive", lambda: driving(log), run)
+    return run, err
+
+
 def wait_until(what: str, holds: Any, process: subprocess.Popen[str] | None = None) -> None:
     deadline = time.monotonic() + STOPPED_WITHIN_S
     while not holds():
@@ -91,8 +98,7 @@ def test_the_client_killed_mid_run_the_agent_brakes(
 ) -> None:
     _, log = emulated_brick
     port, agent_log = agent
-    run, _ = start_run(f"127.0.0.1:{port}", tmp_path)
-    wait_until("the robot to drive", lambda: driving(log), run)
+    run, _ = start_driving(f"127.0.0.1:{port}", tmp_path, log)
     run.send_signal(signal.SIGKILL)  # no stop from the PC: only the agent can
     run.wait(60)
     wait_until("the agent to brake", lambda: stopped(log))
@@ -106,8 +112,7 @@ def test_the_link_cut_the_watchdog_brakes_and_the_run_ends_with_a_fault(
     port, agent_log = agent
     with LatencyProxy(("127.0.0.1", port), delay_ms=0, jitter_ms=0) as proxy:
         host, proxied = proxy.address
-        run, err = start_run(f"{host}:{proxied}", tmp_path)
-        wait_until("the robot to drive", lambda: driving(log), run)
+        run, err = start_driving(f"{host}:{proxied}", tmp_path, log)
         proxy.cut()  # the Wi-Fi goes: silence both ways, no connection closed
         wait_until("the watchdog to brake", lambda: stopped(log))
         assert "client silent: motors braked" in agent_log.read_text()
@@ -124,8 +129,7 @@ def test_a_sensor_unplugged_mid_run_ends_it_with_the_motors_stopped(
 ) -> None:
     root, log = emulated_brick
     port, _ = agent
-    run, err = start_run(f"127.0.0.1:{port}", tmp_path)
-    wait_until("the robot to drive", lambda: driving(log), run)
+    run, err = start_driving(f"127.0.0.1:{port}", tmp_path, log)
     left = next(
         p.parent for p in root.glob("lego-sensor/*/address") if p.read_text() == "ev3-ports:in2"
     )
@@ -141,8 +145,7 @@ def test_sigterm_to_the_runner_stops_the_motors(
 ) -> None:
     _, log = emulated_brick
     port, _ = agent
-    run, _ = start_run(f"127.0.0.1:{port}", tmp_path)
-    wait_until("the robot to drive", lambda: driving(log), run)
+    run, _ = start_driving(f"127.0.0.1:{port}", tmp_path, log)
     run.send_signal(signal.SIGTERM)
     assert run.wait(60) == 130
     wait_until("the motors to stop", lambda: stopped(log))

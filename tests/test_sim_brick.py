@@ -28,22 +28,12 @@ from ev3dev2.sensor.lego import UltrasonicSensor
 from mazebot.backends.sim.backend import SimRobot
 from mazebot.backends.sim.brick import SimBrick, main, true_profile
 from test_referee_verdicts import box
+from test_sim_referee import EXIT_MAZE
 
 from mazebot.kinematics import Kinematics
 from mazebot.maze import Maze, Pose, parse_maze
 from mazebot.profile import RobotProfile
 
-EXIT_MAZE = """\
-cell_cm: 30
-wall_thickness_cm: 1.5
-goal: exit
-map: |
-  o---o---o
-  |       |
-  o   o---o
-  | S
-  o---o---o
-"""
 """Two cells east of the start, an exit: driving straight escapes (as in test_sim_referee)."""
 
 # How long to wait for a process to say something: far above any start-up or run, however
