@@ -160,3 +160,22 @@ def test_a_motor_that_fails_to_stop_does_not_keep_the_other_running(
     with pytest.raises(MazebotError, match=r"^stopping the left motor on outB: .* no longer"):
         robot.stop()
     assert (brick.read("outC", "command"), brick.read("outC", "stop_action")) == ("stop", "brake")
+
+
+def test_a_stop_is_not_sent_again_by_a_trees_zero_speeds(robot: Ev3Robot, brick: FakeBrick) -> None:
+    robot.stop()
+    brick.step()
+    robot.set_wheel_speeds(0.0, 0.0)  # the tree halts: the motors are stopped already
+    tick(robot)
+    assert sent(brick) == {"outB": ("", ""), "outC": ("", "")}
+
+
+def test_a_reply_that_comes_early_is_waited_out_and_is_no_io_time(robot: Ev3Robot) -> None:
+    """The tick ends when the clock reads its end, whether the brick waited for it (here
+    on the same virtual clock: no I/O time) or answered at once (then the robot waits; a
+    brick whose clock runs fast makes no negative I/O time)."""
+    robot.advance(0.05)
+    assert (robot.now(), robot.io_s) == (pytest.approx(0.05), pytest.approx(0.0, abs=1e-9))
+    robot.channel.brick.sleep = lambda seconds: None  # type: ignore[attr-defined]
+    robot.advance(0.10)
+    assert (robot.now(), robot.io_s) == (pytest.approx(0.10), pytest.approx(0.0, abs=1e-9))

@@ -30,10 +30,8 @@ STOP: dict[str, Any] = {"stop": BRAKE}
 
 @dataclass(frozen=True)
 class Wheel:
-    """One drive motor and what turns degrees into its tacho counts."""
+    """What turns one drive motor's degrees into its tacho counts."""
 
-    side: str  # left or right
-    port: str  # as the profile names it
     counts_per_deg: float
     max_counts_s: int  # speed_sp limit: the profile's maximum or the motor's, the lower
 
@@ -151,7 +149,7 @@ class Ev3Robot:
             raise MazebotError(str(reply["error"]))
         self._raise_problems(reply)
         found = reply["found"]["motors"]
-        self.left, self.right = (self._wheel(side, found[side]) for side in ("left", "right"))
+        self.left, self.right = (self._wheel(found[side]) for side in ("left", "right"))
         return {"hello": "mazebot", "protocol": PROTOCOL, "motors": hello["motors"]}
 
     def _raise_problems(self, reply: dict[str, Any]) -> None:
@@ -171,11 +169,10 @@ class Ev3Robot:
             )
         problems.raise_if_any()
 
-    def _wheel(self, side: str, found: dict[str, Any]) -> Wheel:
+    def _wheel(self, found: dict[str, Any]) -> Wheel:
         counts_per_deg = found["count_per_rot"] / 360.0
         limit = self.profile.max_wheel_speed_deg_s * counts_per_deg
-        port = self.profile.left_motor_port if side == "left" else self.profile.right_motor_port
-        return Wheel(side, port, counts_per_deg, int(min(limit, found["max_speed"])))
+        return Wheel(counts_per_deg, int(min(limit, found["max_speed"])))
 
     def _tachos(self) -> tuple[int, int]:
         left, right = self._reading["tachos"]
@@ -185,7 +182,8 @@ class Ev3Robot:
         """One tick's request and reply; what the brick could not do is a clear error."""
         started = time.monotonic()
         reply = self._request(command, what)
-        self.io_s = time.monotonic() - started - float(reply.get("waited_s", 0.0))
+        took_s = time.monotonic() - started
+        self.io_s = max(took_s - float(reply.get("waited_s", 0.0)), 0.0)  # clocks may differ
         if "error" in reply:  # a device gone or failing mid-run: a fault of the world
             raise RunFault(str(reply["error"]))
         if "speeds" in command:
