@@ -221,7 +221,21 @@ def _parser() -> argparse.ArgumentParser:
     _add_examples_command(command)
     add_plot_command(command)
     add_maze_command(command)
+    _add_plugin_commands(command)
     return parser
+
+
+def _add_plugin_commands(command: ParserFactory) -> None:
+    """The commands installed packages add through the entry point group `mazebot.commands`
+    (a function called with `command` that adds one), `mazebot ev3` among them: so the
+    engine never imports a backend. One that cannot be loaded is left out, with a warning."""
+    from importlib.metadata import entry_points
+
+    for entry_point in sorted(entry_points(group="mazebot.commands"), key=lambda e: e.name):
+        try:
+            entry_point.load()(command)
+        except Exception as exc:  # a broken plugin must not take every command down
+            _warn(f"command {entry_point.name} ({entry_point.value}) cannot be loaded: {exc}")
 
 
 def _add_run_command(command: ParserFactory) -> None:

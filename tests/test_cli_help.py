@@ -25,6 +25,9 @@ COMMANDS = (
     "nodes",
     "export",
     "examples",
+    "ev3",  # a command of the entry point group mazebot.commands
+    "ev3 check",
+    "ev3 calibrate",
 )
 
 
@@ -119,3 +122,22 @@ def test_mazebot_run_help_from_the_command_line() -> None:
     assert "(default: sim)" in out
     assert "(default: 0.05)" in out
     assert "robots/ev3_paper.yaml has: paper" in out
+
+
+def test_a_command_plugin_that_cannot_be_loaded_is_left_out_with_a_warning(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`mazebot ev3` comes through the entry point group mazebot.commands; a broken plugin
+    there must not take the other commands down."""
+    import importlib.metadata
+
+    real = importlib.metadata.entry_points
+
+    def with_a_broken_one(group: str) -> list[importlib.metadata.EntryPoint]:
+        broken = importlib.metadata.EntryPoint("aaa", "no_such_module:add", group)
+        return [broken, *real(group=group)]
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", with_a_broken_one)
+    assert {"run", "ev3", "ev3 check"} <= set(_commands())
+    err = capsys.readouterr().err
+    assert err.startswith("mazebot: warning: command aaa (no_such_module:add) cannot be loaded: ")
