@@ -16,7 +16,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from mazebot.backends.ev3 import Ev3Backend, Ev3Robot
+from mazebot.backends.ev3 import Ev3Backend, Ev3Robot, LocalChannel
+from mazebot.backends.ev3.robot import WATCHDOG_S
 from test_ev3_backend import FakeBrick, use_virtual_time
 
 from mazebot.errors import MazebotError
@@ -179,3 +180,18 @@ def test_a_reply_that_comes_early_is_waited_out_and_is_no_io_time(robot: Ev3Robo
     robot.channel.brick.sleep = lambda seconds: None  # type: ignore[attr-defined]
     robot.advance(0.10)
     assert (robot.now(), robot.io_s) == (pytest.approx(0.10), pytest.approx(0.0, abs=1e-9))
+
+
+def test_the_hello_gives_the_brick_its_watchdog_limit_and_the_profiles_ports(
+    brick: FakeBrick, paper_robot: RobotProfile
+) -> None:
+    channel = LocalChannel()
+    said: list[dict[str, object]] = []
+    answer = channel.request
+    channel.request = lambda message: said.append(message) or answer(message)  # type: ignore[method-assign]
+    Ev3Robot(paper_robot, channel).close()
+    hello = said[0]
+    assert hello["watchdog_s"] == WATCHDOG_S == 1.0
+    assert hello["motors"] == {"left": "outB", "right": "outC"}
+    assert hello["sensors"] == [["front", "in1"], ["left", "in2"], ["right", "in3"]]
+    assert said[1] == {"stop": "brake"}  # then the run starts at rest
