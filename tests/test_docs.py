@@ -40,7 +40,7 @@ from typing import Any
 import pytest
 
 from mazebot import cli
-from mazebot.cli import EXIT_BAD_INPUT, EXIT_FAULT, main
+from mazebot.cli import EXIT_BAD_INPUT, EXIT_FAULT, EXIT_INTERRUPTED, main
 from mazebot.compiler import compile_tree
 from mazebot.errors import MazebotError
 from mazebot.outcome import ordinal
@@ -1021,9 +1021,11 @@ def test_the_pages_give_the_exit_statuses_the_cli_returns() -> None:
     for name in dir(cli):  # every status the command returns is on the page
         if name.startswith("EXIT_"):
             assert re.search(rf"\b{getattr(cli, name)}\b", section), f"README.md lacks {name}"
-    ev3 = _collapse((ROOT / "docs" / "ev3.md").read_text(encoding="utf-8"))
-    assert f"The exit status is {EXIT_FAULT}, a fault" in ev3
-    assert f"exit {EXIT_FAULT} (a fault, not bad input)" in ev3
+    ev3 = (ROOT / "docs" / "ev3.md").read_text(encoding="utf-8")
+    ev3 = _collapse(ev3.split("## Exit status", 1)[1].split("\n## ", 1)[0])
+    assert f"{EXIT_BAD_INPUT} bad input, here also a robot whose devices are not" in ev3
+    assert f"{EXIT_FAULT} a fault cut the run short: the link lost, or a device gone" in ev3
+    assert f"{EXIT_INTERRUPTED} interrupted" in ev3
     language = _collapse((ROOT / "docs" / "tree-language.md").read_text(encoding="utf-8"))
     assert f"{EXIT_FAULT} when a fault cut the run short" in language
     assert f"always exits with status {EXIT_BAD_INPUT}" in language
