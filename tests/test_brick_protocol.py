@@ -12,7 +12,7 @@ from typing import Any
 
 import ev3dev2
 import pytest
-from mazebot.backends.ev3.agent import MAX_WAIT_S, PROTOCOL, Brick, _address
+from mazebot.backends.ev3.agent import MAX_WAIT_S, PROTOCOL, Brick, _address, _first_line
 from mazebot.backends.ev3.modules import Ev3dev2Modules
 from test_ev3_backend import FakeBrick, VirtualTime
 
@@ -163,3 +163,8 @@ def test_lego_port_names_become_the_platforms_addresses(
     prefix: str, port: str, address: str | None
 ) -> None:
     assert _address(Platform, prefix, port) == address
+
+
+def test_an_error_is_told_by_its_first_line_or_its_kind() -> None:
+    assert _first_line(OSError("no such device\nTraceback ...")) == "no such device"
+    assert _first_line(TimeoutError()) == "TimeoutError"

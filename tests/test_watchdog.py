@@ -157,7 +157,7 @@ def test_what_is_not_the_protocol_ends_the_connection_and_brakes(
     client.sendall(b"forward please\n")
     assert client.recv(1) == b""
     log.wait_for("client gone: motors braked")
-    assert any(line.startswith("client lost: ") for line in log.lines)
+    assert "client lost: Expecting value: line 1 column 1 (char 0)" in log.lines
     assert braked(fake)
 
 
@@ -171,3 +171,73 @@ def test_a_newer_client_takes_over_and_the_old_one_brakes_nothing(
     drive(new, fake)  # and the new client drives: the old one's ending braked nothing
     assert not any("motors braked" in line for line in log.lines)
     assert say(new, {})["tachos"] == [0, 0]
+
+
+def replies(client: socket.socket, count: int) -> list[dict[str, Any]]:
+    """The next `count` replies, however the lines arrive."""
+    data = b""
+    while data.count(b"\n") < count:
+        chunk = client.recv(65536)
+        assert chunk, f"the agent closed the connection after {data!r}"
+        data += chunk
+    return [json.loads(line) for line in data.splitlines()]
+
+
+def test_requests_split_or_run_together_are_read_line_by_line(
+    connect: Callable[[], socket.socket], fake: FakeBrick
+) -> None:
+    client = connect()
+    hello = json.dumps({**HELLO, "watchdog_s": 30.0}).encode() + b"\n"
+    client.sendall(hello + b'{"speeds": [1')  # a request, and the start of another
+    assert "found" in replies(client, 1)[0]  # the hello was read: the rest is awaited
+    client.sendall(b", 1]}\n{}\n{}\n")  # the rest, and two more requests with it
+    ticks = replies(client, 3)
+    assert [sorted(t) for t in ticks] == [["cm", "t", "tachos", "waited_s"]] * 3
+
+
+def test_a_client_that_left_does_not_keep_the_next_one_out(
+    connect: Callable[[], socket.socket], fake: FakeBrick, log: Log
+) -> None:
+    gone = connect()
+    drive(gone, fake)
+    gone.close()
+    log.wait_for("client gone: motors braked")
+    drive(connect(), fake)  # the old connection, closed, is not in the way
+
+
+def test_a_hello_without_a_limit_gets_the_default_one(
+    connect: Callable[[], socket.socket], fake: FakeBrick
+) -> None:
+    client = connect()
+    assert "found" in say(client, HELLO)
+    assert say(client, {})["tachos"] == [0, 0]
+
+
+def test_only_a_hello_sets_the_watchdog(
+    connect: Callable[[], socket.socket], fake: FakeBrick, log: Log
+) -> None:
+    client = connect()
+    drive(client, fake, watchdog_s=0.2)
+    say(client, {"speeds": [50, 50], "watchdog_s": 3600})  # a tick cannot lengthen it
+    log.wait_for("client silent: motors braked")
+
+
+def test_a_refused_hello_is_no_hello(
+    connect: Callable[[], socket.socket], monkeypatch: pytest.MonkeyPatch, log: Log
+) -> None:
+    monkeypatch.setattr(agent, "HELLO_WITHIN_S", 0.2)
+    client = connect()
+    assert "error" in say(client, {**HELLO, "protocol": PROTOCOL + 1, "watchdog_s": 3600})
+    log.wait_for("client said no hello: dropped")
+
+
+def test_driving_again_after_a_silence_arms_the_watchdog_again(
+    connect: Callable[[], socket.socket], fake: FakeBrick, log: Log
+) -> None:
+    client = connect()
+    drive(client, fake, watchdog_s=0.2)
+    log.wait_for("client silent: motors braked")
+    say(client, {"speeds": [50, 50]})
+    with log.changed:
+        silences = lambda: log.lines.count("client silent: motors braked")  # noqa: E731
+        assert log.changed.wait_for(lambda: silences() == 2, WAIT_S), log.lines
