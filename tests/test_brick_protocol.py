@@ -89,6 +89,8 @@ def test_a_hello_may_ask_for_nothing(brick: Brick) -> None:
 
 def test_a_tick_waits_what_it_is_asked_within_a_second(brick: Brick, waits: list[float]) -> None:
     brick.handle(PAPER_HELLO)
+    before = time.monotonic()
+    assert before <= brick.handle({})["t"] <= time.monotonic()  # the brick's clock
     assert brick.handle({"wait_s": 0.04})["waited_s"] == 0.04
     assert brick.handle({"wait_s": 5.0})["waited_s"] == MAX_WAIT_S == 1.0
     assert brick.handle({"wait_s": -1.0})["waited_s"] == 0.0
@@ -128,6 +130,7 @@ def test_missing_devices_say_which_kind_and_what_is_there(fake: FakeBrick, brick
 
 def test_a_device_gone_mid_run_is_named_with_its_port(fake: FakeBrick, brick: Brick) -> None:
     brick.handle(PAPER_HELLO)
+    brick.handle({})  # python-ev3dev2 keeps value0 open from here on: it may still read
     fake.unplug("in2")
     assert brick.handle({}) == {
         "error": "reading sensor 'left' on in2: UltrasonicSensor(in2) is no longer connected"
@@ -147,6 +150,7 @@ class Platform:
     [
         ("OUTPUT", "outB", "ev3-ports:outB"),
         ("OUTPUT", "outA", None),  # a LEGO name this platform lacks
+        ("OUTPUT", "outP", None),
         ("OUTPUT", "outQ", "outQ"),  # not a LEGO name: taken as the address itself
         ("OUTPUT", "outBC", "outBC"),
         ("INPUT", "in1", "ev3-ports:in1"),
