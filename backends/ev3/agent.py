@@ -144,19 +144,15 @@ class Brick:
         if failed:
             raise failed[0]
 
-    def brake_all(self) -> List[str]:
-        """Brake every tacho motor on the brick; one that fails does not spare the others."""
-        failures = []
-        try:
+    def brake_all(self) -> None:
+        """Brake every tacho motor on the brick; one that fails does not spare the others
+        (there is no one left to tell: this runs when the PC is gone or the agent ends)."""
+        motors = []  # type: list[Any]
+        with suppress(Exception):  # the motor class itself gone: nothing to brake
             motors = list(self.modules[0].list_motors())
-        except Exception as exc:  # the motor class itself is gone
-            return [str(exc)]
         for motor in motors:
-            try:
+            with suppress(Exception):  # unplugged meanwhile: the others still stop
                 motor.stop(stop_action=BRAKE)
-            except Exception as exc:  # unplugged meanwhile: the others still stop
-                failures.append("{}: {}".format(motor, exc))
-        return failures
 
     def devices(self) -> List[List[str]]:
         """Every motor and sensor plugged in: [address, driver name]."""
