@@ -11,17 +11,16 @@ import socket
 import threading
 import time
 from collections.abc import Callable, Iterator
-from pathlib import Path
 from typing import Any
 
-import ev3dev2
 import pytest
 from mazebot.backends.ev3 import agent
 from mazebot.backends.ev3.agent import PROTOCOL, Agent, Brick
 from mazebot.backends.ev3.modules import Ev3dev2Modules
-from test_ev3_backend import FakeBrick, VirtualTime
+from test_brick_protocol import fake
+from test_ev3_backend import FakeBrick
 
-STILL = VirtualTime().monotonic
+__all__ = ["fake"]  # test_brick_protocol's emulated brick, its fixture
 WAIT_S = 60.0  # the bound only keeps a broken server from hanging the tests
 
 
@@ -40,13 +39,6 @@ class Log:
     def wait_for(self, text: str) -> None:
         with self.changed:
             assert self.changed.wait_for(lambda: text in self.lines, WAIT_S), self.lines
-
-
-@pytest.fixture
-def fake(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> FakeBrick:
-    fake = FakeBrick.paper(tmp_path / "class", STILL)
-    monkeypatch.setattr(ev3dev2.Device, "DEVICE_ROOT_PATH", str(fake.root))
-    return fake
 
 
 @pytest.fixture
